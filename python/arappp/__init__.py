@@ -46,8 +46,8 @@ __all__ = [
 
 Weights = Literal["uniform", "shape_preserving", "mean_value", "cotan", "intrinsic"]
 Fitting = Literal["isometric", "conformal", "authalic"]
-GlobalSystem = Literal["eq6", "symmetric"]
-InitialMap = Literal["auto", "shape_preserving", "lscm"]
+GlobalSystem = Literal["auto", "eq6", "symmetric"]
+InitialMap = Literal["auto", "shape_preserving", "shape_preserving_symmetric", "lscm"]
 Holes = Literal["virtual_nodes", "lscm_init"]
 OnIslandError = Literal["raise", "keep"]
 
@@ -293,7 +293,7 @@ def unwrap(
     holes: Holes = "virtual_nodes",
     auto_cut: bool = False,
     no_flip: bool = True,
-    global_system: GlobalSystem = "eq6",
+    global_system: GlobalSystem = "auto",
     initial_map: InitialMap = "auto",
     fixed_vertex: int | None = None,
     max_restarts: int = 2,
@@ -323,15 +323,20 @@ def unwrap(
             strategy on top of ARAP++, built on the flip-avoiding line search
             of Smith and Schaefer 2015); ``False`` returns the plain ARAP++
             map, which may fold a few triangles on hard meshes.
-        global_system: ``"eq6"`` solves Eq. (6) as written (the default: lower
-            area distortion, fewer flips); ``"symmetric"`` the exact minimiser
-            of the global energy W.
+        global_system: ``"eq6"`` solves Eq. (6) as written (lower area
+            distortion, fewer flips, but a sparse LU); ``"symmetric"`` the
+            exact minimiser of the global energy W (a sparse Cholesky, 3× to
+            6× cheaper to factor); ``"auto"`` (the default) takes Eq. (6) on
+            islands up to 100k faces and the symmetric system above.
         initial_map: the start of the iterations. ``"shape_preserving"`` is
             the paper's (§4.2: Floater's map, boundary on a circle);
+            ``"shape_preserving_symmetric"`` the same with the weights made
+            symmetric (still flip-free; one Cholesky instead of an LU);
             ``"lscm"`` is LSCM (may fold); ``"auto"`` (the default) takes LSCM
             when it is flip-free with lower area distortion than Floater's map,
             so nearly developable islands start near their solution and the
-            start stays flip-free.
+            start stays flip-free; islands over 100k faces take
+            ``"shape_preserving_symmetric"``.
         fixed_vertex: vertex held fixed in the global phase; ``None`` picks a
             flat one far from the boundary (§4.3).
         max_restarts: restarts with another fixed vertex when flips remain.

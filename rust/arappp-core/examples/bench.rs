@@ -1,5 +1,5 @@
 //! Benchmark of ARAP++ end to end and per phase; prints a table, asserts nothing.
-//! `cargo run --release --example bench [-- --max-faces N] [--mesh FILE]...`
+//! `cargo run --release --example bench [-- --max-faces N] [--sizes 10000,130000] [--mesh FILE]...`
 //!
 //! Surfaces: generated height-field bumps of about 10k, 100k and 1M faces and
 //! any meshes given with --mesh. 5 iterations, mean-value weights, isometric
@@ -15,17 +15,19 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut max_faces = 1_000_000usize;
     let mut meshes = Vec::new();
+    let mut sizes = vec![10_000usize, 100_000, 1_000_000];
     let mut k = 0;
     while k < args.len() {
         match args[k].as_str() {
             "--max-faces" => max_faces = args[k + 1].parse().expect("--max-faces N"),
             "--mesh" => meshes.push(args[k + 1].clone()),
+            "--sizes" => sizes = args[k + 1].split(',').map(|x| x.parse().expect("--sizes N,N,...")).collect(),
             a => panic!("unknown argument {a}"),
         }
         k += 2;
     }
     let mut cases: Vec<(String, Vec<[f64; 3]>, Vec<[u32; 3]>)> = Vec::new();
-    for n in [10_000usize, 100_000, 1_000_000] {
+    for n in sizes {
         if n <= max_faces {
             let g = generate::bump(n, 0.2, 0.3);
             cases.push((format!("bump {}k", n / 1000), g.positions, g.faces));
@@ -40,7 +42,7 @@ fn main() {
     println!("| mesh | faces | system | start | setup s | factor s | local s | solve s | total s | angle | area | flipped |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, pos, faces) in &cases {
-        let variants = [(GlobalSystem::Eq6, InitialMap::ShapePreserving), (GlobalSystem::Eq6, InitialMap::Auto), (GlobalSystem::Symmetric, InitialMap::ShapePreserving)];
+        let variants = [(GlobalSystem::Eq6, InitialMap::ShapePreserving), (GlobalSystem::Eq6, InitialMap::Auto), (GlobalSystem::Symmetric, InitialMap::ShapePreserving), (GlobalSystem::Auto, InitialMap::Auto)];
         for (system, start) in variants {
             let opts = Options::default().with_global_system(system).with_initial_map(start).with_max_iterations(5).with_tolerance(0.0).with_max_restarts(0);
             let t = Instant::now();

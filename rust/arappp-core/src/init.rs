@@ -23,6 +23,34 @@ pub fn initial_map(
     outer: &[u32],
     area: f64,
 ) -> Result<Vec<[f64; 2]>, MeshError> {
+    convex_combination_map(topo, positions, weights, None, outer, area)
+}
+
+/// [`initial_map`] with the weights made symmetric, s_ij = (ω_ij + ω_ji)/2
+/// (`twin`: slot j → i of every slot i → j), so the interior system is a
+/// Laplacian, solved by one sparse Cholesky. Every interior vertex is still a
+/// convex combination Σ_j s_ij u_j / Σ_j s_ij with positive weights, so the
+/// map is still a bijection onto the disk (Floater 2003).
+/// ([`crate::InitialMap::ShapePreservingSymmetric`].)
+pub fn initial_map_symmetric(
+    topo: &Topology,
+    positions: &[[f64; 3]],
+    weights: &[f64],
+    twin: &[u32],
+    outer: &[u32],
+    area: f64,
+) -> Result<Vec<[f64; 2]>, MeshError> {
+    convex_combination_map(topo, positions, weights, Some(twin), outer, area)
+}
+
+fn convex_combination_map(
+    topo: &Topology,
+    positions: &[[f64; 3]],
+    weights: &[f64],
+    twin: Option<&[u32]>,
+    outer: &[u32],
+    area: f64,
+) -> Result<Vec<[f64; 2]>, MeshError> {
     let n = topo.vertex_count;
     let mut uv = vec![[0.0; 2]; n];
     let mut fixed = vec![false; n];
@@ -58,11 +86,15 @@ pub fn initial_map(
     let mut triplets = Vec::with_capacity(topo.ring_vertices.len() + free.len());
     let mut rhs = Mat::<f64>::zeros(free.len(), 2);
     for (r, &i) in free.iter().enumerate() {
-        triplets.push(Triplet::new(r, r, 1.0));
         let (a, b) = (topo.ring_offsets[i] as usize, topo.ring_offsets[i + 1] as usize);
+        let mut diag = 0.0;
         for s in a..b {
             let j = topo.ring_vertices[s] as usize;
-            let w = weights[s];
+            let w = match twin {
+                Some(t) => 0.5 * (weights[s] + weights[t[s] as usize]),
+                None => weights[s],
+            };
+            diag += w;
             if fixed[j] {
                 rhs[(r, 0)] += w * uv[j][0];
                 rhs[(r, 1)] += w * uv[j][1];
@@ -70,9 +102,15 @@ pub fn initial_map(
                 triplets.push(Triplet::new(r, index[j] as usize, -w));
             }
         }
+        // Normalised weights sum to 1; the symmetrised ones need not.
+        triplets.push(Triplet::new(r, r, if twin.is_some() { diag } else { 1.0 }));
     }
-    let mut lu = Factorization::lu(free.len(), &triplets)?;
-    lu.solve_in_place(rhs.as_mut());
+    let mut factor = match twin {
+        // Positive weights and at least one boundary neighbour somewhere: positive definite.
+        Some(_) => Factorization::cholesky(free.len(), &triplets).or_else(|_| Factorization::lu(free.len(), &triplets))?,
+        None => Factorization::lu(free.len(), &triplets)?,
+    };
+    factor.solve_in_place(rhs.as_mut());
     for (r, &i) in free.iter().enumerate() {
         uv[i] = [rhs[(r, 0)], rhs[(r, 1)]];
         if !(uv[i][0].is_finite() && uv[i][1].is_finite()) {

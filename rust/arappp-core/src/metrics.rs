@@ -65,16 +65,15 @@ fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
-/// Per-face quantities: (Σ|θ−φ| over 3 corners, 3D area, signed UV area, L²(T)²).
-fn face_terms(x: [[f64; 3]; 3], q: [[f64; 2]; 3]) -> (f64, f64, f64, f64) {
+/// Per-face quantities: (Σ|θ−φ| over 3 corners, signed UV area, L²(T)²), from
+/// the 3D corners `x`, their angles `angles3` and the UV corners `q`.
+fn face_terms(x: [[f64; 3]; 3], angles3: [f64; 3], q: [[f64; 2]; 3]) -> (f64, f64, f64) {
     let mut ang = 0.0;
     for c in 0..3 {
         let (a, b) = ((c + 1) % 3, (c + 2) % 3);
-        let t3 = angle3(sub3(x[a], x[c]), sub3(x[b], x[c]));
         let t2 = angle2(sub2(q[a], q[c]), sub2(q[b], q[c]));
-        ang += (t3 - t2).abs();
+        ang += (angles3[c] - t2).abs();
     }
-    let a3 = area_3d(x[0], x[1], x[2]);
     let a2 = signed_area_2d(q[0], q[1], q[2]);
     // Sander et al. (2001): S_s, S_t are the partials of the surface point
     // with respect to the texture coordinates (s, t).
@@ -87,7 +86,7 @@ fn face_terms(x: [[f64; 3]; 3], q: [[f64; 2]; 3]) -> (f64, f64, f64, f64) {
         st[k] = (x[0][k] * (s[2] - s[1]) + x[1][k] * (s[0] - s[2]) + x[2][k] * (s[1] - s[0])) / two_a;
     }
     let l2sq = 0.5 * (ss.iter().map(|v| v * v).sum::<f64>() + st.iter().map(|v| v * v).sum::<f64>());
-    (ang, a3, a2, l2sq)
+    (ang, a2, l2sq)
 }
 
 /// Distortion of per-corner UVs `corner_uv[f][c]` (F×3×2) of `faces` (F×3)
@@ -126,79 +125,115 @@ fn position_scale(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> f64 {
     2f64.powi(-(m.log2().floor() as i32).clamp(-1000, 1000))
 }
 
-/// The metrics over faces whose UV triangle is `uv_of(face id)`. Two
-/// parallel reductions and no allocation (save for meshes of extreme scale,
-/// see [`position_scale`]), so the solver can call it at every iteration.
+/// The metrics over faces whose UV triangle is `uv_of(face id)`.
 fn distortion_of(positions: &[[f64; 3]], faces: &[[u32; 3]], uv_of: impl Fn(usize) -> [[f64; 2]; 3] + Sync) -> Metrics {
-    let scale = position_scale(positions, faces);
-    if scale != 1.0 {
-        let scaled: Vec<[f64; 3]> = positions.iter().map(|p| p.map(|x| x * scale)).collect();
-        return distortion_at_scale(&scaled, faces, uv_of);
-    }
-    distortion_at_scale(positions, faces, uv_of)
+    SurfaceReference::new(positions, faces).measure(positions, faces, uv_of)
 }
 
-fn distortion_at_scale(positions: &[[f64; 3]], faces: &[[u32; 3]], uv_of: impl Fn(usize) -> [[f64; 2]; 3] + Sync) -> Metrics {
-    let x_of = |f: usize| faces[f].map(|v| positions[v as usize]);
-    let finite_abs = |a: f64| if a.is_finite() { a.abs() } else { 0.0 };
-    // Pass 1: total 3D and UV areas.
-    let (total3, total2) = ordered_reduce(
-        faces.len(),
-        (0.0, 0.0),
-        |f| {
-            let (x, q) = (x_of(f), uv_of(f));
-            (area_3d(x[0], x[1], x[2]), finite_abs(signed_area_2d(q[0], q[1], q[2])))
-        },
-        |a, b| (a.0 + b.0, a.1 + b.1),
-    );
-    let mean_uv_area = total2 / faces.len() as f64;
-    // Pass 2: angle and area terms, L² sums, counts.
-    #[derive(Default, Clone, Copy)]
-    struct Acc {
-        ang: f64,
-        area: f64,
-        l2_num: f64,
-        l2_a3: f64,
-        l2_a2: f64,
-        flipped: usize,
-        degenerate: usize,
+/// The 3D side of the §3.2 metrics of one mesh: corner angles, face areas and
+/// their total, at the [`position_scale`] of the mesh. They do not depend on
+/// the UVs, so a solver that measures every iterate builds this once and
+/// saves half the arctangents and a pass over the positions per measurement.
+#[derive(Debug, Clone)]
+pub struct SurfaceReference {
+    scale: f64,
+    /// 3D angle of every face corner, F×3.
+    angles: Vec<[f64; 3]>,
+    /// 3D area of every face at `scale`.
+    areas: Vec<f64>,
+    total_area: f64,
+}
+
+impl SurfaceReference {
+    /// `positions` V×3, `faces` F×3 with valid indices.
+    pub fn new(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> SurfaceReference {
+        let scale = position_scale(positions, faces);
+        let x_of = |f: usize| faces[f].map(|v| positions[v as usize].map(|c| c * scale));
+        let (angles, areas): (Vec<[f64; 3]>, Vec<f64>) = (0..faces.len())
+            .into_par_iter()
+            .map(|f| {
+                let x = x_of(f);
+                let corner = |c: usize| angle3(sub3(x[(c + 1) % 3], x[c]), sub3(x[(c + 2) % 3], x[c]));
+                ([corner(0), corner(1), corner(2)], area_3d(x[0], x[1], x[2]))
+            })
+            .unzip();
+        let total_area = ordered_reduce(areas.len(), 0.0, |f| areas[f], |a, b| a + b);
+        SurfaceReference { scale, angles, areas, total_area }
     }
-    let acc = ordered_reduce(
-        faces.len(),
-        Acc::default(),
-        |f| {
-            let (a, a3, a2, l2sq) = face_terms(x_of(f), uv_of(f));
-            let mut acc = Acc { ang: if a.is_finite() { a } else { std::f64::consts::PI }, ..Acc::default() };
-            let uv_share = if total2 > 0.0 { finite_abs(a2) / total2 } else { 0.0 };
-            acc.area = ((if total3 > 0.0 { a3 / total3 } else { 0.0 }) - uv_share).abs();
-            if !a2.is_finite() || a2.abs() <= DEGENERATE_RELATIVE_AREA * mean_uv_area || mean_uv_area == 0.0 {
-                acc.degenerate = 1;
-                return acc;
-            }
-            acc.flipped = (a2 < 0.0) as usize;
-            if l2sq.is_finite() {
-                acc.l2_num = l2sq * a3;
-                acc.l2_a3 = a3;
-                acc.l2_a2 = a2.abs();
-            }
-            acc
-        },
-        |a, b| Acc {
-            ang: a.ang + b.ang,
-            area: a.area + b.area,
-            l2_num: a.l2_num + b.l2_num,
-            l2_a3: a.l2_a3 + b.l2_a3,
-            l2_a2: a.l2_a2 + b.l2_a2,
-            flipped: a.flipped + b.flipped,
-            degenerate: a.degenerate + b.degenerate,
-        },
-    );
-    Metrics {
-        angle: acc.ang / (3.0 * faces.len() as f64),
-        area: acc.area,
-        l2_stretch: if acc.l2_a3 > 0.0 { (acc.l2_a2 / acc.l2_a3).sqrt() * (acc.l2_num / acc.l2_a3).sqrt() } else { f64::INFINITY },
-        flipped: acc.flipped,
-        degenerate: acc.degenerate,
+
+    /// Distortion of per-vertex UVs `uv` (V×2) of the mesh this was built from.
+    pub fn measure_per_vertex(&self, positions: &[[f64; 3]], faces: &[[u32; 3]], uv: &[[f64; 2]]) -> Metrics {
+        self.measure(positions, faces, |f| faces[f].map(|v| uv[v as usize]))
+    }
+
+    /// Two parallel reductions and no allocation but a few hundred bytes of
+    /// chunk sums, so the solver can call it at every iteration.
+    fn measure(&self, positions: &[[f64; 3]], faces: &[[u32; 3]], uv_of: impl Fn(usize) -> [[f64; 2]; 3] + Sync) -> Metrics {
+        assert_eq!(faces.len(), self.areas.len(), "a SurfaceReference measures the mesh it was built from");
+        let scale = self.scale;
+        let x_of = |f: usize| faces[f].map(|v| positions[v as usize].map(|c| c * scale));
+        let finite_abs = |a: f64| if a.is_finite() { a.abs() } else { 0.0 };
+        let total3 = self.total_area;
+        // Pass 1: total UV area.
+        let total2 = ordered_reduce(
+            faces.len(),
+            0.0,
+            |f| {
+                let q = uv_of(f);
+                finite_abs(signed_area_2d(q[0], q[1], q[2]))
+            },
+            |a, b| a + b,
+        );
+        let mean_uv_area = total2 / faces.len() as f64;
+        // Pass 2: angle and area terms, L² sums, counts.
+        #[derive(Default, Clone, Copy)]
+        struct Acc {
+            ang: f64,
+            area: f64,
+            l2_num: f64,
+            l2_a3: f64,
+            l2_a2: f64,
+            flipped: usize,
+            degenerate: usize,
+        }
+        let acc = ordered_reduce(
+            faces.len(),
+            Acc::default(),
+            |f| {
+                let (a3, q) = (self.areas[f], uv_of(f));
+                let (a, a2, l2sq) = face_terms(x_of(f), self.angles[f], q);
+                let mut acc = Acc { ang: if a.is_finite() { a } else { std::f64::consts::PI }, ..Acc::default() };
+                let uv_share = if total2 > 0.0 { finite_abs(a2) / total2 } else { 0.0 };
+                acc.area = ((if total3 > 0.0 { a3 / total3 } else { 0.0 }) - uv_share).abs();
+                if !a2.is_finite() || a2.abs() <= DEGENERATE_RELATIVE_AREA * mean_uv_area || mean_uv_area == 0.0 {
+                    acc.degenerate = 1;
+                    return acc;
+                }
+                acc.flipped = (a2 < 0.0) as usize;
+                if l2sq.is_finite() {
+                    acc.l2_num = l2sq * a3;
+                    acc.l2_a3 = a3;
+                    acc.l2_a2 = a2.abs();
+                }
+                acc
+            },
+            |a, b| Acc {
+                ang: a.ang + b.ang,
+                area: a.area + b.area,
+                l2_num: a.l2_num + b.l2_num,
+                l2_a3: a.l2_a3 + b.l2_a3,
+                l2_a2: a.l2_a2 + b.l2_a2,
+                flipped: a.flipped + b.flipped,
+                degenerate: a.degenerate + b.degenerate,
+            },
+        );
+        Metrics {
+            angle: acc.ang / (3.0 * faces.len() as f64),
+            area: acc.area,
+            l2_stretch: if acc.l2_a3 > 0.0 { (acc.l2_a2 / acc.l2_a3).sqrt() * (acc.l2_num / acc.l2_a3).sqrt() } else { f64::INFINITY },
+            flipped: acc.flipped,
+            degenerate: acc.degenerate,
+        }
     }
 }
 

@@ -44,6 +44,31 @@ pub enum GlobalSystem {
     /// The exact minimiser of W = Σ E(f_i) over q for fixed L: a symmetric
     /// Laplacian with weights ω_ij + ω_ji; sparse Cholesky.
     Symmetric,
+    /// [`GlobalSystem::Eq6`] on islands up to [`LARGE_ISLAND_FACES`] faces,
+    /// [`GlobalSystem::Symmetric`] above. faer's sparse LU sizes its work by
+    /// the George–Ng bound (the Cholesky structure of AᵀA), so Eq. (6)'s LU
+    /// costs 3× the Cholesky at 130k faces and 6× at 1M (`examples/phases`:
+    /// 0.41 vs 0.13 s, 10.3 vs 1.7 s), while on the islands where that matters
+    /// the two systems reach the same distortion to within a few percent.
+    Auto,
+}
+
+/// Islands with more faces than this take the fast path of the `Auto`
+/// options: [`GlobalSystem::Symmetric`] (one Cholesky instead of an LU) and
+/// the symmetrised shape-preserving start (one Cholesky instead of an LU and
+/// an LSCM). Below it every factorization costs under about 0.3 s and the
+/// paper's Eq. (6) with the best start is kept.
+pub const LARGE_ISLAND_FACES: usize = 100_000;
+
+impl GlobalSystem {
+    /// The system an island of `faces` faces solves: `Auto` resolved.
+    pub fn resolve(self, faces: usize) -> GlobalSystem {
+        match self {
+            GlobalSystem::Auto if faces > LARGE_ISLAND_FACES => GlobalSystem::Symmetric,
+            GlobalSystem::Auto => GlobalSystem::Eq6,
+            s => s,
+        }
+    }
 }
 
 /// How several boundary loops are handled (paper §4.5).
@@ -70,16 +95,18 @@ pub enum InitialMap {
     /// Floater's map, Floater's map otherwise: the start stays flip-free
     /// (the no-flip strategy relies on that) and near-developable islands
     /// start near their solution (the planar disk: 0/0 after 1 iteration).
-    /// Islands above [`AUTO_LSCM_MAX_FACES`] faces take Floater's map
-    /// directly: there the extra LSCM solve costs more than it gives.
+    /// Islands above [`LARGE_ISLAND_FACES`] faces take
+    /// [`InitialMap::ShapePreservingSymmetric`]: there the LSCM solve costs
+    /// more than it gives (a smooth 1M-face bump: +5 s, final area distortion
+    /// changed by < 1e-4), and the islands that gain most from LSCM (an
+    /// artist's small, nearly flat seam islands) are far smaller.
     Auto,
+    /// Floater's shape-preserving weights made symmetric, (ω_ij + ω_ji)/2,
+    /// boundary on the same circle. Still a convex combination with positive
+    /// weights, so still a bijection (Floater 2003) — one sparse Cholesky
+    /// instead of the LU of Floater's own non-symmetric system.
+    ShapePreservingSymmetric,
 }
-
-/// Largest island on which [`InitialMap::Auto`] tries LSCM. Measured on a
-/// smooth 1M-face bump: the LSCM solve added 5 s to 11.5 s and changed the
-/// final area distortion by less than 1e-4, while the islands that gain most
-/// (an artist's small, nearly flat seam islands) are far smaller.
-pub const AUTO_LSCM_MAX_FACES: usize = 200_000;
 
 /// Options of [`crate::Solver`] and [`crate::unwrap`].
 #[derive(Debug, Clone, PartialEq)]
@@ -186,11 +213,13 @@ names!(Fitting, "fitting",
     "authalic" => Fitting::Authalic);
 names!(GlobalSystem, "global system",
     "eq6" => GlobalSystem::Eq6,
-    "symmetric" => GlobalSystem::Symmetric);
+    "symmetric" => GlobalSystem::Symmetric,
+    "auto" => GlobalSystem::Auto);
 names!(InitialMap, "initial map",
     "shape_preserving" => InitialMap::ShapePreserving,
     "lscm" => InitialMap::Lscm,
-    "auto" => InitialMap::Auto);
+    "auto" => InitialMap::Auto,
+    "shape_preserving_symmetric" => InitialMap::ShapePreservingSymmetric);
 names!(Holes, "holes",
     "virtual_nodes" => Holes::VirtualNodes,
     "lscm_init" => Holes::LscmInit);

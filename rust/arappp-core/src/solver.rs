@@ -16,7 +16,7 @@ use crate::fitting::{fitting_matrix, Mat2};
 use crate::flatten::{local_flattening, RingGeometry};
 use crate::geometry::{angle_defects, corner_angles, corner_lengths, mollify, triangle_area};
 use crate::init::initial_map;
-use crate::metrics::{distortion_per_vertex, Metrics};
+use crate::metrics::{Metrics, SurfaceReference};
 use crate::options::{GlobalSystem, Holes, InitialMap, Options, Weights};
 use crate::topology::{check_positions, Topology, NO_FACE};
 use crate::unwrap::Pin;
@@ -107,6 +107,8 @@ pub struct Solver {
     /// 3D area of the face of each slot's ring triangle (0 if none), for μ of §4.6.
     slot_area: Vec<f64>,
     init_uv: Vec<[f64; 2]>,
+    /// 3D side of the metrics, measured at every iteration.
+    surface: SurfaceReference,
     pins: Vec<Pin>,
     candidates: Vec<u32>,
     global: Option<GlobalPhase>,
@@ -133,6 +135,9 @@ impl Solver {
     pub fn with_pins(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options) -> Result<Solver, MeshError> {
         let t0 = Instant::now();
         options.validate()?;
+        let mut options = options.clone();
+        options.global_system = options.global_system.resolve(faces.len());
+        let options = &options;
         check_positions(positions)?;
         let topo = Topology::new(positions.len(), faces)?;
         // §4.5 approach 1 iterates Eq. (6) on the open multi-boundary mesh.
@@ -195,6 +200,7 @@ impl Solver {
         let total_area: f64 = face_area.iter().sum();
         let defects = angle_defects(topo.vertex_count, faces, &angles, &topo.is_boundary);
         let candidates = fixed_vertex_candidates(&topo, &geom, &defects);
+        let symmetric_start = || crate::init::initial_map_symmetric(&topo, positions, &sp_weights, &twin, &topo.boundary_loops[0], total_area);
         // Floater's map needs one boundary loop; several take LSCM (§4.5 approach 1).
         let start_map = || -> Result<Vec<[f64; 2]>, MeshError> {
             Ok(if topo.boundary_loops.len() > 1 {
@@ -203,9 +209,8 @@ impl Solver {
                 match options.initial_map {
                     InitialMap::ShapePreserving => initial_map(&topo, positions, &sp_weights, &topo.boundary_loops[0], total_area)?,
                     InitialMap::Lscm => crate::lscm::lscm(positions, faces, None)?.uv,
-                    InitialMap::Auto if faces.len() > crate::options::AUTO_LSCM_MAX_FACES => {
-                        initial_map(&topo, positions, &sp_weights, &topo.boundary_loops[0], total_area)?
-                    }
+                    InitialMap::ShapePreservingSymmetric => symmetric_start()?,
+                    InitialMap::Auto if faces.len() > crate::options::LARGE_ISLAND_FACES => symmetric_start()?,
                     InitialMap::Auto => {
                         // One sparse factorization each, and faer runs sequentially:
                         // side by side they cost one (Solver::new at 130k faces: 0.91 s -> 0.60 s on an idle machine).
@@ -214,7 +219,8 @@ impl Solver {
                             || crate::lscm::lscm(positions, faces, None).ok().map(|l| l.uv),
                         );
                         let floater = floater?;
-                        let score = |uv: &[[f64; 2]]| distortion_per_vertex(positions, faces, uv).ok();
+                        let surface = SurfaceReference::new(positions, faces);
+                        let score = |uv: &[[f64; 2]]| (uv.len() == positions.len()).then(|| surface.measure_per_vertex(positions, faces, uv));
                         match (lscm, score(&floater)) {
                             (Some(l), Some(f)) => match score(&l) {
                                 Some(m) if m.flipped == 0 && m.degenerate == 0 && m.area < f.area => l,
@@ -249,6 +255,7 @@ impl Solver {
             twin,
             slot_area,
             init_uv,
+            surface: SurfaceReference::new(positions, faces),
             pins: pins.to_vec(),
             candidates,
             global: Some(global),
@@ -491,13 +498,10 @@ impl Solver {
     }
 
     fn metrics(&self, q: &[[f64; 2]]) -> Metrics {
-        distortion_per_vertex(&self.positions, &self.faces, q).unwrap_or(Metrics {
-            angle: f64::NAN,
-            area: f64::NAN,
-            l2_stretch: f64::NAN,
-            flipped: self.faces.len(),
-            degenerate: self.faces.len(),
-        })
+        if q.len() != self.positions.len() {
+            return Metrics { angle: f64::NAN, area: f64::NAN, l2_stretch: f64::NAN, flipped: self.faces.len(), degenerate: self.faces.len() };
+        }
+        self.surface.measure_per_vertex(&self.positions, &self.faces, q)
     }
 
     /// Algorithm 1 with the restarts of §4.3: runs from the initial map with
@@ -677,7 +681,8 @@ fn global_phase_for(topo: &Topology, weights: &[f64], twin: &[u32], system: Glob
             let j = topo.ring_vertices[s];
             let w = match system {
                 GlobalSystem::Eq6 => weights[s],
-                GlobalSystem::Symmetric => weights[s] + weights[twin[s] as usize],
+                // (Auto is resolved in Solver::with_pins before it gets here.)
+                GlobalSystem::Symmetric | GlobalSystem::Auto => weights[s] + weights[twin[s] as usize],
             };
             diag += w;
             if index[j as usize] == u32::MAX {
@@ -691,7 +696,7 @@ fn global_phase_for(topo: &Topology, weights: &[f64], twin: &[u32], system: Glob
     let mut factor = match system {
         GlobalSystem::Eq6 => Factorization::lu(free.len(), &triplets)?,
         // Negative cotan weights can make the symmetric matrix indefinite: fall back to LU.
-        GlobalSystem::Symmetric => Factorization::cholesky(free.len(), &triplets)
+        GlobalSystem::Symmetric | GlobalSystem::Auto => Factorization::cholesky(free.len(), &triplets)
             .or_else(|_| Factorization::lu(free.len(), &triplets))?,
     };
     // πᵀT = 0 with π_f = 1: for the free columns, Aᵀπ' = −(row f of T), one transposed solve.

@@ -360,3 +360,58 @@ fn no_flip_history_reports_a_finite_energy_for_every_record() {
         assert!(r.history.iter().all(|h| h.energy.is_finite()), "{name}: {:?}", r.history.iter().map(|h| h.energy).collect::<Vec<_>>());
     }
 }
+
+/// Issue 7 speed path: the symmetrised shape-preserving start is still a
+/// convex-combination map — every interior vertex at the (ω_ij + ω_ji)/2-weighted
+/// mean of its ring — and so still flip-free, on planar and curved islands.
+#[test]
+fn symmetrised_shape_preserving_start_is_a_flip_free_convex_combination_map() {
+    use arappp_core::generate::bump;
+    use arappp_core::InitialMap;
+    let mut meshes = vec![("notched disk", notched_disk(12, 5)), ("bump", bump(20_000, 0.2, 0.3))];
+    if let Some(m) = shared_mesh("camel_b.obj") {
+        meshes.push(("camel_b", arappp_core::generate::compact(&m.positions, &m.faces)));
+    }
+    for (name, m) in meshes {
+        let opts = Options::default().with_weights(Weights::ShapePreserving).with_initial_map(InitialMap::ShapePreservingSymmetric);
+        let s = Solver::new(&m.positions, &m.faces, &opts).unwrap();
+        let uv = s.initial_uv();
+        let topo = s.topology();
+        let w = s.weights();
+        let twin_weight = |i: usize, j: usize| {
+            let r = topo.ring_offsets[j] as usize..topo.ring_offsets[j + 1] as usize;
+            r.clone().find(|&t| topo.ring_vertices[t] as usize == i).map(|t| w[t]).unwrap()
+        };
+        let mut worst: f64 = 0.0;
+        for i in (0..topo.vertex_count).filter(|&i| !topo.is_boundary[i]) {
+            let (mut acc, mut total) = ([0.0, 0.0], 0.0);
+            for t in topo.ring_offsets[i] as usize..topo.ring_offsets[i + 1] as usize {
+                let j = topo.ring_vertices[t] as usize;
+                let sij = 0.5 * (w[t] + twin_weight(i, j));
+                assert!(sij > 0.0, "{name}: weight {sij} on spoke {i}-{j}");
+                acc = [acc[0] + sij * uv[j][0], acc[1] + sij * uv[j][1]];
+                total += sij;
+            }
+            worst = worst.max((acc[0] / total - uv[i][0]).abs().max((acc[1] / total - uv[i][1]).abs()));
+        }
+        let m0 = distortion_per_vertex(&m.positions, &m.faces, uv).unwrap();
+        assert!(worst < 1e-9, "{name}: a vertex is {worst} away from its ring's weighted mean");
+        assert_eq!((m0.flipped, m0.degenerate), (0, 0), "{name}: {m0:?}");
+    }
+}
+
+/// `GlobalSystem::Auto` is Eq. (6) exactly on islands up to
+/// LARGE_ISLAND_FACES and the symmetric system above.
+#[test]
+fn auto_global_system_is_eq6_on_small_islands_and_symmetric_on_large_ones() {
+    use arappp_core::options::LARGE_ISLAND_FACES;
+    use arappp_core::GlobalSystem;
+    assert_eq!(GlobalSystem::Auto.resolve(LARGE_ISLAND_FACES), GlobalSystem::Eq6);
+    assert_eq!(GlobalSystem::Auto.resolve(LARGE_ISLAND_FACES + 1), GlobalSystem::Symmetric);
+    assert_eq!(GlobalSystem::Eq6.resolve(10 * LARGE_ISLAND_FACES), GlobalSystem::Eq6);
+    let m = arappp_core::generate::bump(5_000, 0.3, 0.25);
+    let run = |g| arappp(&m.positions, &m.faces, &Options::default().with_global_system(g)).unwrap();
+    let (auto, eq6, sym) = (run(GlobalSystem::Auto), run(GlobalSystem::Eq6), run(GlobalSystem::Symmetric));
+    assert_eq!(auto.uv, eq6.uv, "Auto must be Eq. (6) on a 5k-face island");
+    assert_ne!(auto.uv, sym.uv, "the two systems must differ here, or the check above proves nothing");
+}
