@@ -342,11 +342,15 @@ fn polished(
 /// point broke even that, the error says so. The polish holds pinned
 /// vertices where its start had them.
 pub fn no_flip(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options, parts: &NoFlipOptions) -> Result<NoFlip, MeshError> {
+    no_flip_with_topology(positions, faces, None, pins, options, parts)
+}
+
+fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: Option<crate::Topology>, pins: &[Pin], options: &Options, parts: &NoFlipOptions) -> Result<NoFlip, MeshError> {
     let clock = Instant::now();
     let mut plain_options = options.clone();
     plain_options.no_flip = false;
     plain_options.stretch_theta = None;
-    let mut solver = Solver::with_pins(positions, faces, pins, &plain_options)?;
+    let mut solver = Solver::with_topology(positions, faces, topology, pins, &plain_options)?;
     let plain = solver.solve()?;
     let plain_metrics = plain.metrics;
     let plain_valid = valid(&plain_metrics) && signed_area_min(faces, &plain.uv) > 0.0;
@@ -467,9 +471,13 @@ pub fn no_flip(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options
 /// A caller's `stretch_theta` replaces the automatic θ search by that one θ
 /// (the other stages still run), so it is honoured rather than ignored.
 pub fn arappp_no_flip(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
+    arappp_no_flip_with_topology(positions, faces, None, pins, options)
+}
+
+pub(crate) fn arappp_no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: Option<crate::Topology>, pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
     let mut parts = NoFlipOptions::default();
     if let Some(theta) = options.stretch_theta {
         parts.thetas = vec![theta];
     }
-    no_flip(positions, faces, pins, options, &parts).map(|r| r.result)
+    no_flip_with_topology(positions, faces, topology, pins, options, &parts).map(|r| r.result)
 }

@@ -133,13 +133,22 @@ impl Solver {
     /// translation only (the initial map is moved onto it); two or more fix
     /// what they fix (the initial map is fitted to them by a similarity).
     pub fn with_pins(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options) -> Result<Solver, MeshError> {
+        Solver::with_topology(positions, faces, None, pins, options)
+    }
+
+    /// [`Solver::with_pins`] reusing `topology` when the caller has already
+    /// built it for these faces (building it is ~0.3 s at 1M faces).
+    pub(crate) fn with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: Option<Topology>, pins: &[Pin], options: &Options) -> Result<Solver, MeshError> {
         let t0 = Instant::now();
         options.validate()?;
         let mut options = options.clone();
         options.global_system = options.global_system.resolve(faces.len());
         let options = &options;
         check_positions(positions)?;
-        let topo = Topology::new(positions.len(), faces)?;
+        let topo = match topology {
+            Some(t) if t.vertex_count == positions.len() && t.face_count == faces.len() => t,
+            _ => Topology::new(positions.len(), faces)?,
+        };
         // §4.5 approach 1 iterates Eq. (6) on the open multi-boundary mesh.
         if options.holes == Holes::LscmInit {
             topo.require_genus_zero_with_boundary()?;
@@ -164,12 +173,17 @@ impl Solver {
         let angles = corner_angles(&lengths);
         let geom = RingGeometry::new(&topo, faces, &lengths, &angles);
         let flat = local_flattening(&topo, &geom);
-        let weights = crate::weights::ring_weights(options.weights, &topo, &geom, &flat);
-        let sp_weights = if options.weights == Weights::ShapePreserving {
-            weights.clone()
-        } else {
-            crate::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat)
-        };
+        // Independent passes over the rings, side by side (~0.4 s at 1M faces in all).
+        let ((weights, sp_weights), (twin, surface)) = rayon::join(
+            || {
+                rayon::join(
+                    || crate::weights::ring_weights(options.weights, &topo, &geom, &flat),
+                    || (options.weights != Weights::ShapePreserving).then(|| crate::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat)),
+                )
+            },
+            || rayon::join(|| twin_slots(&topo), || SurfaceReference::new(positions, faces)),
+        );
+        let sp_weights = sp_weights.unwrap_or_else(|| weights.clone());
 
         let n_slots = topo.ring_vertices.len();
         let mut slot_vertex = vec![0u32; n_slots];
@@ -183,7 +197,6 @@ impl Solver {
                 prev_slot[s] = if s > a { s as u32 - 1 } else { b as u32 - 1 };
             }
         }
-        let twin = twin_slots(&topo);
         let face_area: Vec<f64> = lengths.iter().map(|&l| triangle_area(l)).collect();
         let mut pinv = vec![[0.0; 4]; n_slots];
         let mut slot_area = vec![0.0; n_slots];
@@ -255,7 +268,7 @@ impl Solver {
             twin,
             slot_area,
             init_uv,
-            surface: SurfaceReference::new(positions, faces),
+            surface,
             pins: pins.to_vec(),
             candidates,
             global: Some(global),
@@ -840,6 +853,11 @@ pub fn arappp(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> 
 pub fn arappp_with_pins(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
     check_positions(positions)?;
     let topo = Topology::new(positions.len(), faces)?;
+    arappp_with_topology(positions, faces, topo, pins, options)
+}
+
+/// [`arappp_with_pins`] with the topology of `faces` already built.
+pub(crate) fn arappp_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topo: Topology, pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
     let loops = topo.boundary_loops.len();
     if loops > 1 {
         if !pins.is_empty() {
@@ -850,7 +868,7 @@ pub fn arappp_with_pins(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin]
         return crate::holes::arappp_multi_boundary(positions, faces, options);
     }
     if options.no_flip {
-        return crate::noflip::arappp_no_flip(positions, faces, pins, options);
+        return crate::noflip::arappp_no_flip_with_topology(positions, faces, Some(topo), pins, options);
     }
-    Solver::with_pins(positions, faces, pins, options)?.solve()
+    Solver::with_topology(positions, faces, Some(topo), pins, options)?.solve()
 }

@@ -268,8 +268,12 @@ fn solve_island(
         .fixed_vertex
         .and_then(|fixed| (0..solve_positions.len()).find(|&v| input_vertex(v) == fixed).map(|v| v as u32));
 
-    let result = crate::solver::arappp_with_pins(&solve_positions, solve_faces, &pins, &island_options)
-        .map_err(|e| to_input_ids(e, island, to_island))?;
+    // An island solved as it is reuses its topology; a cut one has new faces.
+    let result = match recut {
+        None => crate::solver::arappp_with_topology(&solve_positions, solve_faces, topology, &pins, &island_options),
+        Some(_) => crate::solver::arappp_with_pins(&solve_positions, solve_faces, &pins, &island_options),
+    }
+    .map_err(|e| to_input_ids(e, island, to_island))?;
     report.history = result.history.clone();
     report.timings = result.timings;
 
