@@ -92,7 +92,15 @@ pub fn orientation(faces: &[[u32; 3]]) -> Result<Vec<bool>, MeshError> {
     }
     half.sort_unstable();
     // Face adjacency across two-face edges: (neighbour, same direction on the shared edge?).
-    let mut neighbours: Vec<Vec<(u32, bool)>> = vec![Vec::new(); faces.len()];
+    // At most one neighbour per edge, so three per face in place: no allocation per face.
+    let mut neighbours: Vec<([(u32, bool); 3], u8)> = vec![([(0, false); 3], 0); faces.len()];
+    let mut link = |f: u32, g: u32, same: bool| {
+        let (list, n) = &mut neighbours[f as usize];
+        if (*n as usize) < 3 {
+            list[*n as usize] = (g, same);
+            *n += 1;
+        }
+    };
     let mut s = 0;
     while s < half.len() {
         let mut e = s + 1;
@@ -101,8 +109,8 @@ pub fn orientation(faces: &[[u32; 3]]) -> Result<Vec<bool>, MeshError> {
         }
         if e - s == 2 && half[s].3 != half[s + 1].3 {
             let same = half[s].2 == half[s + 1].2;
-            neighbours[half[s].3 as usize].push((half[s + 1].3, same));
-            neighbours[half[s + 1].3 as usize].push((half[s].3, same));
+            link(half[s].3, half[s + 1].3, same);
+            link(half[s + 1].3, half[s].3, same);
         }
         s = e;
     }
@@ -116,7 +124,8 @@ pub fn orientation(faces: &[[u32; 3]]) -> Result<Vec<bool>, MeshError> {
         queue.push_back(seed);
         while let Some(f) = queue.pop_front() {
             let mine = flip[f].unwrap();
-            for &(g, same) in &neighbours[f] {
+            let (list, n) = neighbours[f];
+            for &(g, same) in &list[..n as usize] {
                 // Traversing a shared edge in the same direction means opposite orientations.
                 let wanted = mine ^ same;
                 match flip[g as usize] {
