@@ -367,13 +367,17 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
     let mut pool = Pool { faces, area_cap: if plain_valid { plain_metrics.area } else { f64::INFINITY }, best: None };
     pool.consider(Stage::Plain, plain, clock.elapsed().as_secs_f64(), &mut report);
     let init = solver.initial_uv().to_vec();
-    let init_run = DiskResult {
-        uv: init.clone(),
-        metrics: distortion_per_vertex(positions, faces, &init)?,
-        history: Vec::new(),
-        fixed_vertex: report.result.fixed_vertex,
-        restarts: 0,
-        timings: Default::default(),
+    // Measured only if a stage starts from it: a flip-free plain run never does.
+    let fixed_vertex = report.result.fixed_vertex;
+    let init_run = || -> Result<DiskResult, MeshError> {
+        Ok(DiskResult {
+            uv: init.clone(),
+            metrics: distortion_per_vertex(positions, faces, &init)?,
+            history: Vec::new(),
+            fixed_vertex,
+            restarts: 0,
+            timings: Default::default(),
+        })
     };
 
     if !plain_valid || parts.explore {
@@ -398,7 +402,10 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
     // θ = −0.1 at L² 1.43 / area 0.61 became 1.19 / 0.44).
     if !plain_valid || !pool.done() || parts.explore {
         let t = Instant::now();
-        let start = pool.best.as_ref().map(|(_, b)| b.clone()).unwrap_or_else(|| init_run.clone());
+        let start = match pool.best.as_ref() {
+            Some((_, b)) => b.clone(),
+            None => init_run()?,
+        };
         if let Some((run, polish)) = polished(&mut solver, positions, faces, pins, &start, &parts.polish)? {
             report.polish = Some(polish);
             let uv = run.uv.clone();
@@ -437,7 +444,7 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
         }
         if parts.explore {
             let t = Instant::now();
-            if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &init_run, &parts.polish)? {
+            if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &init_run()?, &parts.polish)? {
                 pool.consider(Stage::PolishFromInitial, run, t.elapsed().as_secs_f64(), &mut report);
             }
         }
@@ -452,7 +459,7 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
         let face = faces
             .iter()
             .position(|f| area3(f) <= 1e-12 * total.max(f64::MIN_POSITIVE))
-            .or_else(|| faces.iter().position(|f| !(crate::geometry::signed_area_2d(init_run.uv[f[0] as usize], init_run.uv[f[1] as usize], init_run.uv[f[2] as usize]) > 0.0)));
+            .or_else(|| faces.iter().position(|f| !(crate::geometry::signed_area_2d(init[f[0] as usize], init[f[1] as usize], init[f[2] as usize]) > 0.0)));
         return Err(MeshError::NoFlipFreeMap {
             face,
             reason: "not even the initial map is valid; the island may consist of zero-area (collinear or coincident) triangles".into(),
