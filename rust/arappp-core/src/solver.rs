@@ -212,7 +212,6 @@ impl Solver {
         }
         let total_area: f64 = face_area.iter().sum();
         let defects = angle_defects(topo.vertex_count, faces, &angles, &topo.is_boundary);
-        let candidates = fixed_vertex_candidates(&topo, &geom, &defects);
         let symmetric_start = || crate::init::initial_map_symmetric(&topo, positions, &sp_weights, &twin, &topo.boundary_loops[0], total_area);
         // Floater's map needs one boundary loop; several take LSCM (§4.5 approach 1).
         let start_map = || -> Result<Vec<[f64; 2]>, MeshError> {
@@ -248,13 +247,15 @@ impl Solver {
         // The global matrix depends on the weights and the fixed vertex, not on the
         // start map, so the first factorization overlaps the start's solve
         // (faer runs sequentially; the phases' timings then overlap too).
-        let first_fixed = fixed_set_of(pins, options, &candidates, topo.vertex_count, 0)?;
+        // The fixed-vertex search (a Dijkstra) runs beside the start map too.
         let (init_uv, global) = rayon::join(start_map, || {
+            let candidates = fixed_vertex_candidates(&topo, &geom, &defects);
+            let first_fixed = fixed_set_of(pins, options, &candidates, topo.vertex_count, 0)?;
             let t = Instant::now();
-            global_phase_for(&topo, &weights, &twin, options.global_system, &first_fixed).map(|g| (g, t.elapsed().as_secs_f64()))
+            global_phase_for(&topo, &weights, &twin, options.global_system, &first_fixed).map(|g| (g, t.elapsed().as_secs_f64(), candidates))
         });
         let init_uv = init_uv?;
-        let (global, factor_seconds) = global?;
+        let (global, factor_seconds, candidates) = global?;
         let mut solver = Solver {
             positions: positions.to_vec(),
             faces: faces.to_vec(),
