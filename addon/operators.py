@@ -262,15 +262,18 @@ class UV_OT_arappp_unwrap(Operator):
             wm.progress_end()
 
         self._place_islands([isl for *_, ok in written for isl in ok])
+        # The UVs each mesh holds after the write, for the report; None where it must re-read them.
+        wrote = []
         for ob, bm, uv_layer, mesh, ok in written:
-            for island in ok:
-                unwrap_core.write_island(island, bm, uv_layer, mesh)
+            wrote.append(unwrap_core.write_uvs(ok, bm, uv_layer, mesh) if ok else None)
             bmesh.update_edit_mesh(ob.data, loop_triangles=False, destructive=False)
 
         if self.pack_islands and any(ok for *_, ok in written):
             self._pack(context, written, failed)
+            # Packing moves, turns and scales islands in float32; a sliver's sign could change.
+            wrote = [None] * len(written)
 
-        self._report(written, failed, time.perf_counter() - t_start, show_summary, options)
+        self._report(written, failed, time.perf_counter() - t_start, show_summary, options, wrote)
         return {'FINISHED'}
 
     def _place_islands(self, islands):
@@ -303,10 +306,8 @@ class UV_OT_arappp_unwrap(Operator):
                 f.hide_set(True)
         if not sync:
             # Without sync selection the packer reads UV selection: select what was unwrapped.
-            for ob, bm, uv_layer, _mesh, ok in written:
-                for island in ok:
-                    for f in unwrap_core.bm_faces(bm, island.faces):
-                        _set_uv_selected(f, uv_layer)
+            for ob, bm, uv_layer, mesh, ok in written:
+                unwrap_core.select_uvs(bm, uv_layer, ok, mesh, _set_uv_selected)
         for ob, *_ in written:
             bmesh.update_edit_mesh(ob.data, loop_triangles=False, destructive=False)
         try:
@@ -325,16 +326,17 @@ class UV_OT_arappp_unwrap(Operator):
             for ob, *_ in written:
                 bmesh.update_edit_mesh(ob.data, loop_triangles=False, destructive=False)
 
-    def _report(self, written, failed, seconds, show_summary, options):
+    def _report(self, written, failed, seconds, show_summary, options, wrote):
         n_ok = 0
         n_faces = 0
         n_tris = 0
         flipped = 0
         weighted = {}
         finite = True
-        for ob, bm, uv_layer, mesh, ok in written:
+        for (ob, bm, uv_layer, mesh, ok), uv in zip(written, wrote):
             # What is in the mesh now, after packing: the counts describe the UVs the user gets.
-            uv = unwrap_core.read_uvs(ob, bm, uv_layer) if ok else None
+            if ok and uv is None:
+                uv = unwrap_core.read_uvs(ob, bm, uv_layer)
             for island in ok:
                 n_ok += 1
                 n_faces += len(island.faces)

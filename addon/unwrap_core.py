@@ -4,10 +4,11 @@
 Kept free of operator/UI code so the batch script and the tests exercise exactly what the
 operator runs.
 
-The mesh is read once, in bulk, into numpy arrays (``read_mesh``); islands, their solver input,
-their UVs and the report are computed on those arrays. Only the write-back, the UV selection
-before packing and hiding failed islands touch BMesh elements one by one, because BMesh offers no
-bulk setter and Edit Mode's undo records the BMesh, not the Mesh.
+The mesh is read once, in bulk, into numpy arrays (``read_mesh``); islands (``arappp.face_islands``),
+their solver input, their UVs and the report are computed on those arrays. Only the write-back, the
+UV selection before packing and hiding failed islands touch BMesh elements one by one, because
+BMesh offers no bulk setter and Edit Mode's undo records the BMesh, not the Mesh. BMesh also
+triangulates meshes with n-gons (``mesh_triangles``); triangles and quads come with the bulk read.
 """
 
 import re
@@ -18,8 +19,8 @@ import numpy as np
 class Island:
     """One UV island: selected faces connected across non-seam edges."""
 
-    __slots__ = ("obj_name", "faces", "error", "loops", "uv", "tri_corners", "metrics", "has_pins",
-                 "tri_count", "index", "internal_error")
+    __slots__ = ("obj_name", "faces", "error", "corners", "uv", "lo", "hi", "tri_corners", "metrics",
+                 "has_pins", "tri_count", "index", "internal_error")
 
     def __init__(self, obj_name, faces, index=0):
         self.obj_name = obj_name
@@ -31,10 +32,12 @@ class Island:
         self.error = None
         # True when the error is a bug in the solver (a Rust panic), not something wrong with the mesh.
         self.internal_error = False
-        # Filled only when the whole island succeeded: mesh corner (loop) indices, ascending, and
-        # their (u, v) as float64, shape (len(loops), 2).
-        self.loops = None
+        # Filled only when the whole island succeeded: mesh corner (loop) indices, each once, in no
+        # particular order, and their (u, v) as float64, shape (len(corners), 2); ``lo`` and ``hi``
+        # are the per-axis minimum and maximum of ``uv``, kept up to date by ``transform_island``.
+        self.corners = None
         self.uv = None
+        self.lo = self.hi = None
         # (T, 3) mesh corner indices of the island's triangles, for the flipped count.
         self.tri_corners = None
         self.metrics = None
@@ -58,14 +61,22 @@ class MeshData:
 
     __slots__ = ("n_verts", "n_edges", "n_faces", "n_corners", "co", "face_start", "face_len",
                  "face_of_corner", "corner_vert", "corner_edge", "edge_verts", "seam", "selected",
-                 "n_selected", "pin", "pin_uv", "tri_corners", "tri_start", "_vert_scratch")
+                 "n_selected", "pin", "pin_uv", "tri_corners", "tri_start", "_scratch")
 
-    def vert_scratch(self):
-        # One vertex-sized map reused by every island (reset after use), so a mesh with many
-        # small islands does not allocate a vertex-sized array per island.
-        if self._vert_scratch is None:
-            self._vert_scratch = np.full(self.n_verts, -1, dtype=np.int64)
-        return self._vert_scratch
+    def scratch(self, kind):
+        """A vertex-, edge- or corner-sized int32 map, -1 everywhere; reset what you set after use.
+
+        One per mesh and kind, reused by every island, so a mesh with many small islands does not
+        allocate mesh-sized arrays per island.
+        """
+        if self._scratch is None:
+            self._scratch = {}
+        a = self._scratch.get(kind)
+        if a is None:
+            n = {"vert": self.n_verts, "edge": self.n_edges, "corner": self.n_corners}[kind]
+            # int32, as Blender's own indices: half the memory traffic of int64 on large meshes.
+            a = self._scratch[kind] = np.full(n, -1, dtype=np.int32)
+        return a
 
 
 def _get(obj, key, default=None):
@@ -99,6 +110,21 @@ def _read(me, names, domain, data_type, prop, seq, seq_prop, count, width, dtype
     if a is not None:
         return _fill(a.data, prop, count * width, dtype)
     return _fill(seq, seq_prop, count * width, dtype)
+
+
+def _read_flags(me, names, domain, seq, seq_prop, count, word):
+    """A boolean attribute (``_read``) that Blender leaves out when it is False everywhere.
+
+    Its absence is then the answer, and the RNA fallback (tens of ms on a large mesh) only
+    confirms it; so it is skipped when no attribute at all has ``word`` in its name, which would
+    be there if a Blender version stored these flags under a name not in ``names``.
+    """
+    a = _attribute(me, names, domain, 'BOOLEAN', count)
+    if a is not None:
+        return _fill(a.data, "value", count, bool)
+    if not any(word in name for name in me.attributes.keys()):
+        return np.zeros(count, dtype=bool)
+    return _fill(seq, seq_prop, count, bool)
 
 
 def _ranges(starts, lengths):
@@ -158,7 +184,7 @@ def read_mesh(ob, bm):
         return read_mesh_bmesh(bm)
     try:
         m = MeshData()
-        m._vert_scratch = None
+        m._scratch = None
         nv, ne, nf, nc = len(me.vertices), len(me.edges), len(me.polygons), len(me.loops)
         m.n_verts, m.n_edges, m.n_faces, m.n_corners = nv, ne, nf, nc
         if ob.data.shape_keys is not None:
@@ -174,18 +200,20 @@ def read_mesh(ob, bm):
                               nc, 1, np.int32)
         m.edge_verts = _read(me, (".edge_verts",), 'EDGE', 'INT32_2D', "value", me.edges, "vertices",
                              ne, 2, np.int32).reshape(-1, 2)
-        starts = _fill(me.polygons, "loop_start", nf, np.int32)
-        m.face_start = np.append(starts.astype(np.int64), np.int64(nc))
+        if nc == 3 * nf:
+            # Every face has at least three corners, so this many corners means all triangles,
+            # laid out face after face: no need to read the offsets.
+            m.face_start = np.arange(0, nc + 1, 3, dtype=np.int64)
+        else:
+            starts = _fill(me.polygons, "loop_start", nf, np.int32)
+            m.face_start = np.append(starts.astype(np.int64), np.int64(nc))
         m.face_len = np.diff(m.face_start)
-        if nf and (np.any(m.face_len < 3) or starts[0] != 0):
+        if nf and (np.any(m.face_len < 3) or m.face_start[0] != 0):
             raise RuntimeError("unexpected face corner layout in the mesh read from Edit Mode")
         m.face_of_corner = np.repeat(np.arange(nf, dtype=np.int32), m.face_len)
-        # Absent boolean attributes mean all False; the RNA fallback says so too, just slower.
-        m.seam = _read(me, ("uv_seam", ".uv_seam"), 'EDGE', 'BOOLEAN', "value", me.edges, "use_seam",
-                       ne, 1, bool)
-        select = _read(me, (".select_poly",), 'FACE', 'BOOLEAN', "value", me.polygons, "select",
-                       nf, 1, bool)
-        hide = _read(me, (".hide_poly",), 'FACE', 'BOOLEAN', "value", me.polygons, "hide", nf, 1, bool)
+        m.seam = _read_flags(me, ("uv_seam", ".uv_seam"), 'EDGE', me.edges, "use_seam", ne, "seam")
+        select = _read_flags(me, (".select_poly",), 'FACE', me.polygons, "select", nf, "select")
+        hide = _read_flags(me, (".hide_poly",), 'FACE', me.polygons, "hide", nf, "hide")
         m.selected = select & ~hide
         m.n_selected = int(np.count_nonzero(m.selected))
         m.pin = m.pin_uv = None
@@ -206,9 +234,43 @@ def read_mesh(ob, bm):
                     uv = _fill(layer.data, "uv", 2 * nc, np.float32)
                 m.pin, m.pin_uv = pin, uv.reshape(-1, 2)
         m.tri_corners = m.tri_start = None
+        if m.n_selected:
+            _snapshot_triangles(me, m, same_positions=ob.data.shape_keys is None)
         return m
     finally:
         ob.to_mesh_clear()
+
+
+def _snapshot_triangles(me, m, same_positions):
+    """The triangulation of a mesh of triangles and quads, without BMesh: see ``mesh_triangles``.
+
+    A triangle is its own three corners, in order, as BMesh gives it. A quad is split on its 0-2
+    diagonal unless ``is_quad_flip_v3_first_third_fast`` says to use 1-3; Mesh and BMesh
+    tessellation make that choice with the same function, so on the same positions the snapshot's
+    loop triangles are the BMesh's. ``same_positions`` is False for a mesh with shape keys, whose
+    Mesh keeps the basis while the BMesh has the active key. n-gons are projected along the face
+    normal, which BMesh stores and Mesh recomputes, so those stay with BMesh.
+    """
+    nf, nc = m.n_faces, m.n_corners
+    if nc == 3 * nf:
+        m.tri_corners = np.arange(nc, dtype=np.int64).reshape(-1, 3)
+        m.tri_start = np.arange(nf + 1, dtype=np.int64)
+        return
+    if not same_positions or m.face_len.max(initial=0) > 4:
+        return
+    n_tris = nc - 2 * nf
+    tris = me.loop_triangles
+    if len(tris) != n_tris:
+        return
+    tc = _fill(tris, "loops", 3 * n_tris, np.int32).astype(np.int64).reshape(-1, 3)
+    tri_start = np.concatenate(([0], np.cumsum(m.face_len - 2)))
+    # Each face's triangles in its own slots, made of its own corners; anything else is not the
+    # layout this relies on, and BMesh is asked instead.
+    tri_face = np.repeat(np.arange(nf, dtype=np.int32), m.face_len - 2)
+    f = m.face_of_corner[tc]
+    if not ((f[:, 0] == tri_face) & (f[:, 1] == tri_face) & (f[:, 2] == tri_face)).all():
+        return
+    m.tri_corners, m.tri_start = tc, tri_start
 
 
 def read_mesh_bmesh(bm):
@@ -218,7 +280,7 @@ def read_mesh_bmesh(bm):
     bm.verts.index_update()
     bm.edges.index_update()
     m = MeshData()
-    m._vert_scratch = None
+    m._scratch = None
     m.n_verts, m.n_edges, m.n_faces = len(bm.verts), len(bm.edges), len(bm.faces)
     m.co = np.array([v.co[:] for v in bm.verts], dtype=np.float32).reshape(-1, 3)
     lens = np.array([len(f.loops) for f in bm.faces], dtype=np.int64)
@@ -264,58 +326,40 @@ def read_uvs(ob, bm, uv_layer):
 
 
 def collect_islands(mesh, obj_name):
-    """Split the selected faces into islands the way Blender's Unwrap does.
+    """Split the selected faces into islands the way Blender's Unwrap does (``arappp.face_islands``).
 
     An edge joins two faces of an island only when it is not a seam and exactly two selected faces
     use it: the edge of the selection and non-manifold edges therefore split islands too. Islands
     come in the order of their lowest face, each grown depth-first from it.
     """
-    sel_corner = mesh.selected[mesh.face_of_corner]
-    uses = np.bincount(mesh.corner_edge[sel_corner], minlength=mesh.n_edges)
-    joins = sel_corner & (uses[mesh.corner_edge] == 2) & ~mesh.seam[mesh.corner_edge]
-    c = np.flatnonzero(joins)
-    # Each joining edge has exactly two selected corners: pair them up through a sort by edge.
-    pairs = c[np.argsort(mesh.corner_edge[c], kind="stable")].reshape(-1, 2)
-    other = np.full(mesh.n_corners, -1, dtype=np.int64)
-    other[pairs[:, 0]] = mesh.face_of_corner[pairs[:, 1]]
-    other[pairs[:, 1]] = mesh.face_of_corner[pairs[:, 0]]
-    # Neighbours of each face in its corner order (the order the old BMesh walk visited them), CSR.
-    has = other >= 0
-    nb = other[has].tolist()
-    nb_start = np.concatenate(([0], np.cumsum(np.bincount(mesh.face_of_corner[has],
-                                                           minlength=mesh.n_faces)))).tolist()
-    # The walk itself stays in Python: its visiting order is the solver's vertex order, and a
-    # depth-first order is inherently sequential. On plain lists it costs ~0.1 µs per corner.
-    seen = bytearray(mesh.n_faces)
-    islands = []
-    for f0 in np.flatnonzero(mesh.selected).tolist():
-        if seen[f0]:
-            continue
-        seen[f0] = 1
-        stack = [f0]
-        members = []
-        while stack:
-            f = stack.pop()
-            members.append(f)
-            for g in nb[nb_start[f]:nb_start[f + 1]]:
-                if not seen[g]:
-                    seen[g] = 1
-                    stack.append(g)
-        islands.append(Island(obj_name, np.array(members, dtype=np.int64), len(islands) + 1))
-    return islands
+    import arappp
+    groups = arappp.face_islands(mesh.face_start, mesh.corner_edge, selected=mesh.selected,
+                                 seam=mesh.seam, edge_count=mesh.n_edges)
+    return [Island(obj_name, faces, k + 1) for k, faces in enumerate(groups)]
 
 
 def mesh_triangles(bm, mesh):
-    """Triangulation of every face, concave n-gons included (bmesh's polyfill + beautify).
+    """Triangulation of every face, concave n-gons included, as BMesh's ``calc_loop_triangles``.
 
     Stored in ``mesh`` as corner indices: ``tri_corners`` (T, 3), grouped by face with
-    ``tri_start`` (CSR offsets per face), each face's triangles in BMesh's order.
+    ``tri_start`` (CSR offsets per face), each face's triangles in BMesh's order. ``read_mesh``
+    already took it from its snapshot when every face is a triangle or a quad; otherwise BMesh
+    triangulates.
     """
+    if mesh.tri_corners is None:
+        bmesh_triangles(bm, mesh)
+
+
+def bmesh_triangles(bm, mesh):
+    """``mesh_triangles`` from BMesh, whatever the faces: the reference, and the path for n-gons."""
+    from itertools import chain
+    from operator import attrgetter
     looptris = bm.calc_loop_triangles()
     n = len(looptris)
 
     def corners():
-        return np.fromiter((l.index for tri in looptris for l in tri), dtype=np.int64,
+        # map and chain iterate in C: some 10 % faster than a generator expression here.
+        return np.fromiter(map(attrgetter("index"), chain.from_iterable(looptris)), dtype=np.int64,
                            count=3 * n).reshape(-1, 3)
 
     tc = corners()
@@ -356,36 +400,53 @@ def _corners_match(tc, looptris, mesh):
     return True
 
 
+def _first_uses(keys, scratch):
+    """Positions (ascending) where each value of ``keys`` occurs first; ``scratch`` is a -1-filled
+    map over the values, left as it was found.
+
+    One linear pass instead of the sort ``np.unique(return_index=True)`` costs.
+    """
+    n = len(keys)
+    pos = np.arange(n, dtype=scratch.dtype)
+    scratch[keys] = n
+    np.minimum.at(scratch, keys, pos)
+    first = pos[scratch[keys] == pos]
+    scratch[keys] = -1
+    return first
+
+
 def island_arrays(island, mesh):
     """Re-indexed vertices, triangles, interior seam edges and pins of one island.
 
-    Returns (V, tris, tri_corners, S, pins, boundary_edges, verts): ``tri_corners`` are the mesh
-    corners of each triangle, ``verts`` the Blender index of each re-indexed vertex, so solver
-    messages can be mapped back. Vertices are numbered in order of first use by the triangles of
-    the island's faces, in island order, and seams in order of first use by their corners.
+    Returns (V, tris, tri_corners, S, pins, verts): ``tri_corners`` are the mesh corners of each
+    triangle, ``verts`` the Blender index of each re-indexed vertex, so solver messages can be
+    mapped back. Vertices are numbered in order of first use by the triangles of the island's
+    faces, in island order, and seams in order of first use by their corners.
     """
     faces = island.faces
-    lens = mesh.face_len[faces]
-    tri_ids = _ranges(mesh.tri_start[faces], mesh.tri_start[faces + 1] - mesh.tri_start[faces])
-    tri_corners = mesh.tri_corners[tri_ids]
+    if mesh.n_corners == 3 * mesh.n_faces:
+        # All triangles: face f is triangle f, and owns corners 3f, 3f + 1, 3f + 2.
+        tri_corners = mesh.tri_corners[faces]
+        corners = (3 * faces[:, None] + np.arange(3)).ravel()
+    else:
+        tri_ids = _ranges(mesh.tri_start[faces], mesh.tri_start[faces + 1] - mesh.tri_start[faces])
+        tri_corners = mesh.tri_corners[tri_ids]
+        corners = _ranges(mesh.face_start[faces], mesh.face_len[faces])
     tv = mesh.corner_vert[tri_corners].ravel()
-    uniq, first, inv = np.unique(tv, return_index=True, return_inverse=True)
-    order = np.argsort(first, kind="stable")
-    rank = np.empty(len(uniq), dtype=np.int64)
-    rank[order] = np.arange(len(uniq), dtype=np.int64)
-    tris = rank[inv.ravel()].reshape(-1, 3)
-    verts = uniq[order]
+    vert_index = mesh.scratch("vert")
+    verts = tv[_first_uses(tv, vert_index)]
     V = mesh.co[verts].astype(np.float64).reshape(-1, 3)
 
-    corners = _ranges(mesh.face_start[faces], lens)
-    vert_index = mesh.vert_scratch()
-    vert_index[verts] = np.arange(len(verts), dtype=np.int64)
+    vert_index[verts] = np.arange(len(verts), dtype=vert_index.dtype)
     try:
+        # Non-negative int32 viewed as uint32, which arappp reads in place.
+        tris = vert_index[tv].view(np.uint32).reshape(-1, 3)
         ce = mesh.corner_edge[corners]
-        edges, efirst, n_in = np.unique(ce, return_index=True, return_counts=True)
-        eorder = np.argsort(efirst, kind="stable")
-        edges, n_in = edges[eorder], n_in[eorder]
-        boundary_edges = int(np.count_nonzero(n_in == 1))
+        edge_index = mesh.scratch("edge")
+        edges = ce[_first_uses(ce, edge_index)]
+        edge_index[edges] = np.arange(len(edges), dtype=edge_index.dtype)
+        n_in = np.bincount(edge_index[ce], minlength=len(edges))
+        edge_index[edges] = -1
         # An interior seam (a slit) or a non-manifold edge: the core must cut along it.
         cut = edges[(n_in >= 2) & (mesh.seam[edges] | (n_in > 2))]
         S = None
@@ -409,7 +470,7 @@ def island_arrays(island, mesh):
                     pins[int(vid[k])] = (float(puv[k, 0]), float(puv[k, 1]))
     finally:
         vert_index[verts] = -1
-    return V, tris, tri_corners, S, pins, boundary_edges, verts
+    return V, tris, tri_corners, S, pins, verts
 
 
 def _signed_areas(uv):
@@ -449,13 +510,13 @@ def _to_blender_indices(msg, verts, tri_faces):
 
 
 def unwrap_island(arappp, island, mesh, options):
-    """Solve one island. On success fills ``island.loops``/``island.uv``; on failure sets ``island.error``.
+    """Solve one island. On success fills ``island.corners``/``island.uv``; on failure sets ``island.error``.
 
     Never raises for a bad island: the caller must be able to keep old UVs and go on. Reads the mesh
     only; nothing is written here, so an exception escaping from it leaves every UV as it was.
     ``mesh_triangles`` must have run on ``mesh``.
     """
-    V, T, tri_corners, S, pins, _boundary_edges, verts = island_arrays(island, mesh)
+    V, T, tri_corners, S, pins, verts = island_arrays(island, mesh)
     island.tri_count = len(T)
     island.has_pins = bool(pins)
     if len(T) == 0:
@@ -500,25 +561,46 @@ def unwrap_island(arappp, island, mesh, options):
             uv[:, :, 0] *= -1.0
 
     # A corner shared by two triangles of a face takes the later triangle's UV, as a per-corner
-    # write in triangle order would: the first occurrence in the reversed list is the last one.
-    flat = tri_corners.ravel()[::-1]
-    loops, last = np.unique(flat, return_index=True)
-    island.loops = loops
-    island.uv = uv.reshape(-1, 2)[::-1][last]
+    # write in triangle order would. Only faces with more than three corners share corners: a
+    # triangulation has 3 (n - 2) >= n slots for an n-gon, equal only for triangles.
+    flat = tri_corners.ravel()
+    uv = uv.reshape(-1, 2)
+    if len(flat) != int(mesh.face_len[island.faces].sum()):
+        # First uses in the reversed list are the last uses; ascending, for a cache-friendly gather.
+        last = (len(flat) - 1 - _first_uses(flat[::-1], mesh.scratch("corner")))[::-1]
+        flat, uv = flat[last], uv[last]
+    island.corners = flat
+    island.uv = uv
+    island.lo, island.hi = _bounds(uv)
     island.tri_corners = tri_corners
     island.metrics = dict(getattr(result, "metrics", None) or {})
 
 
+def _bounds(uv):
+    # Column by column: a reduction over axis 0 of an (n, 2) array is an order of magnitude slower.
+    return (np.array([uv[:, 0].min(), uv[:, 1].min()]), np.array([uv[:, 0].max(), uv[:, 1].max()]))
+
+
 def island_bounds(island):
-    return island.uv.min(axis=0), island.uv.max(axis=0)
+    return island.lo, island.hi
 
 
 def transform_island(island, scale_u, scale_v, offset):
     """In place: uv -> (uv - min) * scale + offset, with the island's own minimum corner."""
-    lo, _hi = island_bounds(island)
-    ou, ov = offset
-    island.uv = (island.uv - lo) * np.array([scale_u, scale_v], dtype=np.float64) + \
-        np.array([ou, ov], dtype=np.float64)
+    scale = np.array([scale_u, scale_v], dtype=np.float64)
+    offset = np.array(offset, dtype=np.float64)
+    lo, hi = island.lo, island.hi
+    uv = island.uv
+    uv -= lo
+    uv *= scale
+    uv += offset
+    if np.isfinite(scale).all() and (scale > 0.0).all():
+        # Each step rounds monotonically, so the new extremes are the old ones transformed, to
+        # the bit: no pass over the UVs.
+        island.lo = (lo - lo) * scale + offset
+        island.hi = (hi - lo) * scale + offset
+    else:
+        island.lo, island.hi = _bounds(uv)
 
 
 def bm_faces(bm, faces):
@@ -528,26 +610,53 @@ def bm_faces(bm, faces):
     return [table[i] for i in np.asarray(faces).tolist()]
 
 
-def write_island(island, bm, uv_layer, mesh):
-    loops = island.loops
-    # Two flat lists, not one list of pairs: millions of two-element lists cost seconds to build.
-    us = island.uv[:, 0].tolist()
-    vs = island.uv[:, 1].tolist()
-    faces = np.unique(mesh.face_of_corner[loops])
+def write_uvs(islands, bm, uv_layer, mesh):
+    """Write the UVs of ``islands`` (of one mesh) into its BMesh, corner by corner.
+
+    Returns the (corners, 2) float32 UVs the mesh then holds at every corner of the islands'
+    faces (other rows 0), or None when some of those corners kept an old UV this did not read.
+    """
+    from itertools import compress
+    uv = np.zeros((mesh.n_corners, 2), dtype=np.float64)
+    have = np.zeros(mesh.n_corners, dtype=bool)
+    face_mask = np.zeros(mesh.n_faces, dtype=bool)
+    for island in islands:
+        uv[island.corners] = island.uv
+        have[island.corners] = True
+        face_mask[island.faces] = True
+    every_face = bool(face_mask.all())
+    corner_mask = None if every_face else face_mask[mesh.face_of_corner]
+    if have.all() if every_face else have[corner_mask].all():
+        # Every corner of the written faces has a UV (a triangulation uses them all), so one walk
+        # over the faces in BMesh order, their loops in order, meets the corners in ascending
+        # order. The values come through memoryviews, which make each Python float as it is
+        # consumed: two lists of them cost a fifth of the whole write.
+        sel = uv if every_face else uv[corner_mask]
+        values = zip(memoryview(np.ascontiguousarray(sel[:, 0])), memoryview(np.ascontiguousarray(sel[:, 1])))
+        for f in (bm.faces if every_face else compress(bm.faces, face_mask.tolist())):
+            for l in f.loops:
+                l[uv_layer].uv = next(values)
+        # What BMesh stores: each float64 rounded to float32, as numpy rounds.
+        return uv.astype(np.float32)
     bm.faces.ensure_lookup_table()
     table = bm.faces
-    if len(loops) == int(mesh.face_len[faces].sum()):
-        # Every corner of the island's faces has a UV (a triangulation uses them all): ascending
-        # corners are the faces' loops, face after face.
-        k = 0
-        for fi in faces.tolist():
-            for l in table[fi].loops:
-                l[uv_layer].uv = (us[k], vs[k])
-                k += 1
-        return
     start = mesh.face_start
-    for c, fi, u, v in zip(loops.tolist(), mesh.face_of_corner[loops].tolist(), us, vs):
-        table[fi].loops[c - int(start[fi])][uv_layer].uv = (u, v)
+    for island in islands:
+        fs = mesh.face_of_corner[island.corners]
+        for c, fi, u, v in zip(island.corners.tolist(), fs.tolist(),
+                               island.uv[:, 0].tolist(), island.uv[:, 1].tolist()):
+            table[fi].loops[c - int(start[fi])][uv_layer].uv = (u, v)
+    return None
+
+
+def select_uvs(bm, uv_layer, islands, mesh, select_face):
+    """``select_face(face, uv_layer)`` on every face of ``islands``, in BMesh order."""
+    from itertools import compress
+    face_mask = np.zeros(mesh.n_faces, dtype=bool)
+    for island in islands:
+        face_mask[island.faces] = True
+    for f in compress(bm.faces, face_mask.tolist()):
+        select_face(f, uv_layer)
 
 
 def count_flipped(island, uv):

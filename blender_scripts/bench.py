@@ -26,6 +26,8 @@ sys.path.insert(0, str(HERE))
 METHODS = ("ARAP++ operator", "ARAP++ arappp.unwrap", "Blender ANGLE_BASED", "Blender CONFORMAL",
            "Blender MINIMUM_STRETCH", "xatlas")
 SIZES = (10_000, 30_000, 100_000, 130_000, 300_000, 1_000_000)
+# arappp-core's options::LARGE_ISLAND_FACES, for the report's note.
+LARGE_ISLAND_FACES = 100_000
 
 
 def _status_kb(field):
@@ -177,7 +179,11 @@ def report(results, args, out, load):
              "the process's peak RSS during the call (VmHWM reset just before it), with the RSS before the "
              "call (interpreter, bpy, mesh) in brackets. Ratios are each method's time over the ARAP++ "
              "operator's at the same size. Machine: {} cores shared with other work (load average {:.1f} at "
-             "the start), so times carry noise of tens of percent.".format(os.cpu_count(), load[0]), ""]
+             "the start), so times carry noise of tens of percent.".format(os.cpu_count(), load[0]), "",
+             "ARAP++ runs with its product defaults: islands over {}k faces take the fast path "
+             "(`global_system=\"auto\"`: the symmetric global step and the symmetrised shape-preserving "
+             "start, one Cholesky each, instead of Eq. (6)'s LU, Floater's LU and LSCM), so its curve has a "
+             "step between the sizes either side of that.".format(LARGE_ISLAND_FACES // 1000), ""]
     header = "| method | " + " | ".join("{} faces".format(_k(actual.get(n, n))) for n in sizes) + " |"
     lines += ["## Seconds (ratio to the ARAP++ operator)", "", header, "|---" * (1 + len(sizes)) + "|"]
     for m in args.methods:

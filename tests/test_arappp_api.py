@@ -221,9 +221,11 @@ def test_typing_files_are_installed():
     package = Path(arappp.__file__).parent
     assert (package / "py.typed").is_file()
     stub = (package / "_arappp.pyi").read_text()
-    for name in ("def unwrap(", "def distortion(", "def lscm(", "def arap(", "class MeshError(ValueError)"):
+    for name in ("def unwrap(", "def distortion(", "def lscm(", "def arap(", "def face_islands(",
+                 "class MeshError(ValueError)"):
         assert name in stub
-    for fn in (arappp.unwrap, arappp.distortion, arappp.lscm, arappp.arap):
+    for fn in (arappp.unwrap, arappp.distortion, arappp.lscm, arappp.arap, arappp.face_islands):
         assert fn.__doc__ and len(fn.__doc__) > 200
         params = inspect.signature(fn).parameters.values()
-        assert all(p.kind is p.KEYWORD_ONLY for p in params if p.name not in ("vertices", "faces", "uv"))
+        positional = ("vertices", "faces", "uv", "face_start", "corner_edge")
+        assert all(p.kind is p.KEYWORD_ONLY for p in params if p.name not in positional)

@@ -67,17 +67,19 @@ for name in ("co", "face_start", "face_len", "face_of_corner", "corner_vert", "c
         diff.append(name)
 
 # Stale loop indices must not change the triangulation's corners.
-core.mesh_triangles(bm, bulk)
+core.bmesh_triangles(bm, bulk)
 good = bulk.tri_corners.copy()
 for f in bm.faces:
     for l in f.loops:
         l.index = 7
-core.mesh_triangles(bm, bulk)
+core.bmesh_triangles(bm, bulk)
 stale_ok = bool(np.array_equal(good, bulk.tri_corners))
 
+from island_reference import face_islands_reference
 islands = core.collect_islands(bulk, ob.name)
 islands_ref = core.collect_islands(ref, ob.name)
-same_islands = [i.faces.tolist() for i in islands] == [i.faces.tolist() for i in islands_ref]
+walk = face_islands_reference(ref.face_start, ref.corner_edge, ref.n_edges, ref.selected, ref.seam)
+same_islands = ([i.faces.tolist() for i in islands] == [i.faces.tolist() for i in islands_ref] == walk)
 
 status = sorted(bpy.ops.uv.arappp_unwrap(pack_islands=False))
 emit(dict(diff=diff, stale_ok=stale_ok, same_islands=same_islands, n_islands=len(islands),
@@ -93,3 +95,79 @@ emit(dict(diff=diff, stale_ok=stale_ok, same_islands=same_islands, n_islands=len
     # A temporary mesh in bpy.data would make the next undo a global one (reloading every object).
     assert res["meshes_added"] == 0
     assert res["n_shape"] == 2
+
+
+def test_triangles_and_written_uvs_without_bmesh_match_bmesh(tmp_path):
+    """Triangles and quads are triangulated from the snapshot (``read_mesh``), n-gons by BMesh;
+    both must be BMesh's own ``calc_loop_triangles``, quads that flip their diagonal included. And
+    the UVs ``write_uvs`` says it wrote must be what the mesh then holds."""
+    res, _out = run_in_blender("""
+import bpy, bmesh
+import numpy as np
+import arappp
+from blender_helpers import *
+load_source_addon()
+import arap_pp_uv.unwrap_core as core
+
+rng = np.random.default_rng(5)
+n = 14
+verts = [(i + rng.uniform(-0.3, 0.3), j + rng.uniform(-0.3, 0.3), rng.uniform(-0.6, 0.6))
+         for j in range(n + 1) for i in range(n + 1)]
+vid = lambda i, j: j * (n + 1) + i
+quads = [(vid(i, j), vid(i + 1, j), vid(i + 1, j + 1), vid(i, j + 1)) for j in range(n) for i in range(n)]
+# Concave quads whose 0-2 diagonal runs outside them (corner 1 moved into triangle 0 2 3) make
+# BMesh split them on 1-3 instead.
+for j in range(1, n - 1, 3):
+    for i in range(1, n - 1, 3):
+        a, b, c, d = quads[j * n + i]
+        verts[b] = tuple((verts[a][t] + verts[c][t] + verts[d][t]) / 3 for t in range(3))
+tris = [(q[0], q[1], q[2]) for q in quads[::5]] + [(q[0], q[2], q[3]) for q in quads[::5]]
+quads = [q for k, q in enumerate(quads) if k % 5] + tris
+
+results = {}
+all_tris = [(q[0], q[1], q[2]) for q in quads if len(q) == 4] + [(q[0], q[2], q[3]) for q in quads if len(q) == 4]
+for name, faces in (("quads", quads), ("triangles", all_tris),
+                    ("ngon", quads + [(vid(0, n), vid(n, n), len(verts), len(verts) + 1, len(verts) + 2)])):
+    vs = verts + [(n * 0.6, n + 1.5, 0), (n * 0.5, n + 0.4, 0.2), (n * 0.3, n + 1.5, 0)]
+    me = bpy.data.meshes.new(name)
+    me.from_pydata(vs, [], faces)
+    me.validate()
+    me.uv_layers.new(name="UVMap")
+    ob = bpy.data.objects.new(name, me)
+    bpy.context.scene.collection.objects.link(ob)
+    enter_edit([ob])
+    bm = bmesh.from_edit_mesh(ob.data)
+    bulk = core.read_mesh(ob, bm)
+    from_snapshot = bulk.tri_corners is not None
+    snap = None if bulk.tri_corners is None else (bulk.tri_corners.copy(), bulk.tri_start.copy())
+    core.bmesh_triangles(bm, bulk)
+    ref = (bulk.tri_corners, bulk.tri_start)
+    same = snap is None or (np.array_equal(snap[0], ref[0]) and np.array_equal(snap[1], ref[1]))
+    lens = np.diff(bulk.face_start)
+    # A quad split on 1-3 has (0, 1, 3) for its first triangle, instead of (0, 1, 2).
+    quad_tri = ref[1][:-1][lens == 4]
+    flips = int(np.count_nonzero(ref[0][quad_tri, 2] == bulk.face_start[:-1][lens == 4] + 3))
+
+    islands = core.collect_islands(bulk, ob.name)
+    uv_layer = bm.loops.layers.uv.active
+    for isl in islands:
+        core.unwrap_island(arappp, isl, bulk, dict(max_iterations=2))
+    ok = [isl for isl in islands if isl.error is None]
+    for isl in ok:
+        isl.uv += rng.uniform(-1e-3, 1e-3, isl.uv.shape)  # not float32-exact values
+    wrote = core.write_uvs(ok, bm, uv_layer, bulk)
+    bmesh.update_edit_mesh(ob.data)
+    held = core.read_uvs(ob, bm, uv_layer)
+    corners = np.concatenate([isl.corners for isl in ok])
+    results[name] = dict(from_snapshot=from_snapshot, same=bool(same), flips=flips, ok=len(ok),
+                         islands=len(islands),
+                         wrote_exact=wrote is not None and bool(np.array_equal(wrote[corners], held[corners])))
+    bpy.ops.object.mode_set(mode='OBJECT')
+emit(results)
+""", tmp_path)
+    quads, tris, ngon = res["quads"], res["triangles"], res["ngon"]
+    assert quads["from_snapshot"] and tris["from_snapshot"] and not ngon["from_snapshot"]
+    assert quads["same"] and tris["same"]
+    assert quads["flips"] > 0, res
+    for r in (quads, tris, ngon):
+        assert r["ok"] >= 1 and r["wrote_exact"], res

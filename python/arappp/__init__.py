@@ -40,6 +40,7 @@ __all__ = [
     "__version__",
     "arap",
     "distortion",
+    "face_islands",
     "lscm",
     "unwrap",
 ]
@@ -455,3 +456,75 @@ def distortion(vertices: npt.ArrayLike, faces: npt.ArrayLike, uv: npt.ArrayLike)
     if not ((u.ndim == 3 and u.shape[1:] == (3, 2)) or (u.ndim == 2 and u.shape[1] == 2)):
         raise _input_error(f"uv must have shape (F, 3, 2) or (V, 2), got {u.shape}")
     return _metrics(_arappp.distortion(v, f, np.ascontiguousarray(u, dtype=np.float64)))
+
+
+def _index_vector(x: Any, name: str) -> np.ndarray:
+    """A 1-D index array: int32 and uint32 pass through (no copy when contiguous), others become int64."""
+    a = _as_array(x, name)
+    if a.size == 0:
+        a = a.reshape(0).astype(np.int32)
+    if a.ndim != 1:
+        raise _input_error(f"{name} must be one-dimensional, got shape {a.shape}")
+    if a.dtype.kind not in "iu":
+        raise _input_error(f"{name} must be integers, got dtype {a.dtype}")
+    if a.dtype in (np.int32, np.uint32):
+        return np.ascontiguousarray(a)
+    # uint64 beyond int64 wraps to negative, which the native side rejects like any negative index.
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+def _flags(x: Any, name: str, count: int) -> np.ndarray | None:
+    if x is None:
+        return None
+    a = _as_array(x, name)
+    if a.shape != (count,):
+        raise _input_error(f"{name} must have shape ({count},), got {a.shape}")
+    return np.ascontiguousarray(a, dtype=bool)
+
+
+def face_islands(
+    face_start: npt.ArrayLike,
+    corner_edge: npt.ArrayLike,
+    *,
+    selected: npt.ArrayLike | None = None,
+    seam: npt.ArrayLike | None = None,
+    edge_count: int | None = None,
+) -> list[np.ndarray]:
+    """The selected faces of a polygon mesh, split into islands as Blender's Unwrap splits them.
+
+    Two selected faces are in one island when they share an edge that is not a
+    seam and that exactly two selected face corners use: the edge of the
+    selection and non-manifold edges split islands too.
+
+    Args:
+        face_start: (F + 1,) corner offsets; face ``f`` owns corners
+            ``face_start[f]:face_start[f + 1]`` (Blender's ``loop_start`` plus
+            the corner count at the end).
+        corner_edge: (C,) the edge of every corner (Blender's ``edge_index``).
+            int32 and uint32 are read in place.
+        selected: (F,) bool, the faces to split; ``None`` takes every face.
+        seam: (E,) bool per edge; ``None`` means no seams.
+        edge_count: E; defaults to ``len(seam)``, else one more than the
+            largest edge in ``corner_edge``.
+
+    Returns:
+        One int64 array of face ids per island. Islands come in the order of
+        their lowest face; each lists its faces in the order of a depth-first
+        walk from that face (a face's neighbours are pushed in corner order, the
+        last pushed is visited first).
+
+    The walk runs in the core with the GIL released.
+    """
+    fs = _index_vector(face_start, "face_start")
+    ce = _index_vector(corner_edge, "corner_edge")
+    if fs.size == 0:
+        raise _input_error("face_start must have at least one entry (the 0 before the first face)")
+    n_faces = fs.size - 1
+    if edge_count is None:
+        edge_count = len(seam) if seam is not None else (int(ce.max()) + 1 if ce.size else 0)
+    _check_count("edge_count", edge_count)
+    sel = _flags(selected, "selected", n_faces)
+    sm = _flags(seam, "seam", int(edge_count))
+    faces, starts = _arappp.face_islands(fs, ce, int(edge_count), sel, sm)
+    faces = faces.astype(np.int64)
+    return [faces[a:b] for a, b in zip(starts[:-1].tolist(), starts[1:].tolist())]

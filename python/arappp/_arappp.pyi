@@ -65,3 +65,10 @@ def arap(
     tolerance: float,
     fixed_vertex: int | None,
 ) -> dict[str, Any]: ...
+def face_islands(
+    face_start: npt.NDArray[np.uint32] | npt.NDArray[np.int32] | npt.NDArray[np.int64],
+    corner_edge: npt.NDArray[np.uint32] | npt.NDArray[np.int32] | npt.NDArray[np.int64],
+    edge_count: int,
+    selected: npt.NDArray[np.bool_] | None,
+    seam: npt.NDArray[np.bool_] | None,
+) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32]]: ...

@@ -25,6 +25,7 @@ pub mod factor;
 pub mod solver;
 pub mod cut;
 pub mod islands;
+pub mod face_islands;
 pub mod cutgraph;
 pub mod unwrap;
 pub mod io;

@@ -492,6 +492,91 @@ fn distortion<'py>(
     metrics_dict(py, &metrics)
 }
 
+/// A 1-D index array as the Python half hands it over: int32 and uint32 are
+/// read in place (Blender's own arrays are int32), int64 is narrowed.
+#[derive(FromPyObject)]
+enum IndexVector<'py> {
+    U32(PyReadonlyArray1<'py, u32>),
+    I32(PyReadonlyArray1<'py, i32>),
+    I64(PyReadonlyArray1<'py, i64>),
+}
+
+#[derive(Clone, Copy)]
+enum IndexSlice<'a> {
+    U32(&'a [u32]),
+    I32(&'a [i32]),
+    I64(&'a [i64]),
+}
+
+impl<'py> IndexVector<'py> {
+    fn slice(&self, name: &str) -> PyResult<IndexSlice<'_>> {
+        fn contiguous<'a, T: numpy::Element>(a: &'a PyReadonlyArray1<'_, T>, name: &str) -> PyResult<&'a [T]> {
+            a.as_slice().map_err(|e| input_error(a.py(), format!("{name}: {e} (pass a C-contiguous array)")))
+        }
+        Ok(match self {
+            IndexVector::U32(a) => IndexSlice::U32(contiguous(a, name)?),
+            IndexVector::I32(a) => IndexSlice::I32(contiguous(a, name)?),
+            IndexVector::I64(a) => IndexSlice::I64(contiguous(a, name)?),
+        })
+    }
+}
+
+impl<'a> IndexSlice<'a> {
+    /// The indices as u32, borrowed unless they are int64; a negative (or, for
+    /// int64, too large) value is an input error naming its position.
+    fn to_u32(self, name: &str) -> Result<Cow<'a, [u32]>, Failure> {
+        let bad = |i: usize, v: i64| Failure::Input(format!("{name}[{i}] is {v}, not an index"));
+        match self {
+            IndexSlice::U32(s) => Ok(Cow::Borrowed(s)),
+            IndexSlice::I32(s) => match s.iter().position(|&v| v < 0) {
+                Some(i) => Err(bad(i, s[i] as i64)),
+                // Non-negative i32 and u32 have the same bits.
+                None => Ok(Cow::Borrowed(bytemuck::cast_slice(s))),
+            },
+            IndexSlice::I64(s) => s
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| u32::try_from(v).map_err(|_| bad(i, v)))
+                .collect::<Result<Vec<u32>, Failure>>()
+                .map(Cow::Owned),
+        }
+    }
+}
+
+fn flags<'a>(array: &'a Option<PyReadonlyArray1<'_, bool>>, name: &str) -> PyResult<&'a [bool]> {
+    match array {
+        None => Ok(&[]),
+        Some(a) => a.as_slice().map_err(|e| input_error(a.py(), format!("{name}: {e} (pass a C-contiguous array)"))),
+    }
+}
+
+/// (faces, island_start) of [`core::face_islands::FaceIslands`], as uint32 arrays.
+type IslandArrays<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
+
+/// Native entry point behind `arappp.face_islands`: the selected faces of a
+/// polygon mesh split into islands.
+#[pyfunction]
+#[pyo3(signature = (face_start, corner_edge, edge_count, selected, seam))]
+fn face_islands<'py>(
+    py: Python<'py>,
+    face_start: IndexVector<'py>,
+    corner_edge: IndexVector<'py>,
+    edge_count: usize,
+    selected: Option<PyReadonlyArray1<'py, bool>>,
+    seam: Option<PyReadonlyArray1<'py, bool>>,
+) -> PyResult<IslandArrays<'py>> {
+    let face_start = face_start.slice("face_start")?;
+    let corner_edge = corner_edge.slice("corner_edge")?;
+    let selected = flags(&selected, "selected")?;
+    let seam = flags(&seam, "seam")?;
+    let islands = detached(py, || {
+        let face_start = face_start.to_u32("face_start")?;
+        let corner_edge = corner_edge.to_u32("corner_edge")?;
+        Ok(core::face_islands::face_islands(&face_start, &corner_edge, edge_count, selected, seam)?)
+    })?;
+    Ok((PyArray1::from_vec(py, islands.faces), PyArray1::from_vec(py, islands.island_start)))
+}
+
 /// Raises the same way a panic inside the core would; lets the test suite
 /// prove that a panic becomes a Python exception instead of an abort.
 #[pyfunction]
@@ -507,6 +592,7 @@ fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(distortion, m)?)?;
     m.add_function(wrap_pyfunction!(lscm, m)?)?;
     m.add_function(wrap_pyfunction!(arap, m)?)?;
+    m.add_function(wrap_pyfunction!(face_islands, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }
