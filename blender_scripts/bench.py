@@ -26,8 +26,6 @@ sys.path.insert(0, str(HERE))
 METHODS = ("ARAP++ operator", "ARAP++ arappp.unwrap", "Blender ANGLE_BASED", "Blender CONFORMAL",
            "Blender MINIMUM_STRETCH", "xatlas")
 SIZES = (10_000, 30_000, 100_000, 130_000, 300_000, 1_000_000)
-# arappp-core's options::LARGE_ISLAND_FACES, for the report's note.
-LARGE_ISLAND_FACES = 100_000
 
 
 def _status_kb(field):
@@ -163,6 +161,7 @@ def main(argv=None):
 
 def report(results, args, out, load):
     import numpy as np
+    from arappp import LARGE_ISLAND_FACES
     sizes = args.sizes
     cell = {(r["method"], r["faces"] if "error" in r or "skipped" in r else _nominal(r["faces"], sizes)): r
             for r in results}

@@ -229,3 +229,14 @@ def test_typing_files_are_installed():
         params = inspect.signature(fn).parameters.values()
         positional = ("vertices", "faces", "uv", "face_start", "corner_edge")
         assert all(p.kind is p.KEYWORD_ONLY for p in params if p.name not in positional)
+
+
+def test_default_global_system_is_eq6_below_the_large_island_size(bump):
+    """The default ("auto") is the paper's Eq. (6) on islands up to LARGE_ISLAND_FACES faces."""
+    v, f = bump
+    assert len(f) <= arappp.LARGE_ISLAND_FACES
+    default = arappp.unwrap(v, f)
+    eq6 = arappp.unwrap(v, f, global_system="eq6")
+    symmetric = arappp.unwrap(v, f, global_system="symmetric")
+    np.testing.assert_array_equal(default.uv, eq6.uv)
+    assert not np.array_equal(default.uv, symmetric.uv)

@@ -28,9 +28,10 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _arappp
-from ._arappp import MeshError, __version__
+from ._arappp import LARGE_ISLAND_FACES, MeshError, __version__
 
 __all__ = [
+    "LARGE_ISLAND_FACES",
     "Island",
     "IterationRecord",
     "MeshError",
@@ -328,7 +329,8 @@ def unwrap(
             distortion, fewer flips, but a sparse LU); ``"symmetric"`` the
             exact minimiser of the global energy W (a sparse Cholesky, 3× to
             6× cheaper to factor); ``"auto"`` (the default) takes Eq. (6) on
-            islands up to 100k faces and the symmetric system above.
+            islands up to ``LARGE_ISLAND_FACES`` (100k) faces and the
+            symmetric system above.
         initial_map: the start of the iterations. ``"shape_preserving"`` is
             the paper's (§4.2: Floater's map, boundary on a circle);
             ``"shape_preserving_symmetric"`` the same with the weights made

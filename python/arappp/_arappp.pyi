@@ -10,6 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+LARGE_ISLAND_FACES: int
 
 class MeshError(ValueError):
     """The mesh or the options cannot be used as given.

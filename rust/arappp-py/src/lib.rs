@@ -588,6 +588,7 @@ fn _panic_for_test(py: Python<'_>, message: String) -> PyResult<()> {
 fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MeshError", m.py().get_type::<MeshError>())?;
+    m.add("LARGE_ISLAND_FACES", core::options::LARGE_ISLAND_FACES)?;
     m.add_function(wrap_pyfunction!(unwrap, m)?)?;
     m.add_function(wrap_pyfunction!(distortion, m)?)?;
     m.add_function(wrap_pyfunction!(lscm, m)?)?;
