@@ -225,13 +225,12 @@ impl Solver {
                     InitialMap::Auto if faces.len() > crate::options::LARGE_ISLAND_FACES => symmetric_start()?,
                     InitialMap::Auto => {
                         // One sparse factorization each, and faer runs sequentially:
-                        // side by side they cost one (Solver::new at 130k faces: 0.91 s -> 0.60 s on an idle machine).
+                        // side by side they cost one (Solver::new at 130k faces, when Auto still tried LSCM there: 0.91 s -> 0.60 s).
                         let (floater, lscm) = rayon::join(
                             || initial_map(&topo, positions, &sp_weights, &topo.boundary_loops[0], total_area),
                             || crate::lscm::lscm(positions, faces, None).ok().map(|l| l.uv),
                         );
                         let floater = floater?;
-                        let surface = SurfaceReference::new(positions, faces);
                         let score = |uv: &[[f64; 2]]| (uv.len() == positions.len()).then(|| surface.measure_per_vertex(positions, faces, uv));
                         match (lscm, score(&floater)) {
                             (Some(l), Some(f)) => match score(&l) {
