@@ -169,7 +169,8 @@ def reference_metrics(v: np.ndarray, f: np.ndarray, uv: np.ndarray) -> dict:
 
 
 def assert_metrics_match(got: dict, want: dict, rtol: float = 1e-9) -> None:
-    assert set(got) == {"angle", "area", "l2_stretch", "flipped", "degenerate"}
+    # arappp.distortion adds the overlap counts to the §3.2 metrics an unwrap reports.
+    assert set(got) - {"uv_islands", "overlapping_islands"} == {"angle", "area", "l2_stretch", "flipped", "degenerate"}
     for key in ("angle", "area", "l2_stretch"):
         assert got[key] == pytest.approx(want[key], rel=rtol, abs=1e-12), key
     assert got["flipped"] == want["flipped"]

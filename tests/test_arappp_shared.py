@@ -33,7 +33,9 @@ def test_nefertiti_round_trip(shared_mesh, tmp_path):
             f"f {a + 1}/{3 * k + 1} {b + 1}/{3 * k + 2} {c + 1}/{3 * k + 3}\n" for k, (a, b, c) in enumerate(f)
         )
     vt = np.array([[float(x) for x in ln.split()[1:]] for ln in path.read_text().splitlines() if ln.startswith("vt ")])
-    assert arappp.distortion(v, f, vt.reshape(-1, 3, 2)) == r.metrics
+    measured = dict(arappp.distortion(v, f, vt.reshape(-1, 3, 2)))
+    assert (measured.pop("uv_islands"), measured.pop("overlapping_islands")) == (1, 0)
+    assert measured == r.metrics
 
 
 @pytest.mark.parametrize("name", ["three_peaks.off", "bump-domain.obj", "camel_b.obj"])

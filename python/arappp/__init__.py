@@ -32,10 +32,13 @@ from ._arappp import LARGE_ISLAND_FACES, MeshError, __version__
 
 __all__ = [
     "LARGE_ISLAND_FACES",
+    "Distortion",
     "Island",
+    "IslandOverlap",
     "IterationRecord",
     "MeshError",
     "Metrics",
+    "Overlaps",
     "Timings",
     "Unwrap",
     "__version__",
@@ -43,6 +46,7 @@ __all__ = [
     "distortion",
     "face_islands",
     "lscm",
+    "overlaps",
     "unwrap",
 ]
 
@@ -66,6 +70,37 @@ class Metrics(TypedDict):
     """Faces whose UV orientation is reversed."""
     degenerate: int
     """Faces whose UV area is zero or not finite."""
+
+
+class Distortion(Metrics):
+    """What :func:`distortion` measures: the §3.2 metrics and the map's overlaps."""
+
+    uv_islands: int
+    """UV islands of the map (faces joined across edges whose UVs agree on both sides)."""
+    overlapping_islands: int
+    """Islands whose UV boundary crosses itself: two places of the surface share texels."""
+
+
+@dataclasses.dataclass(frozen=True)
+class IslandOverlap:
+    """One UV island whose boundary crosses itself."""
+
+    island: int
+    """Its id in :attr:`Overlaps.face_island`."""
+    crossings: int
+    """Pairs of its boundary edges that cross."""
+    example_edges: tuple[tuple[int, int], tuple[int, int]]
+    """The first crossing pair found, as mesh edges (vertex id pairs)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Overlaps:
+    """The UV islands of a map and those that overlap themselves."""
+
+    face_island: np.ndarray
+    """(F,) island id of every face."""
+    island_count: int
+    overlapping: list[IslandOverlap]
 
 
 class IterationRecord(Metrics):
@@ -435,7 +470,7 @@ def arap(
     )
 
 
-def distortion(vertices: npt.ArrayLike, faces: npt.ArrayLike, uv: npt.ArrayLike) -> Metrics:
+def distortion(vertices: npt.ArrayLike, faces: npt.ArrayLike, uv: npt.ArrayLike) -> Distortion:
     """The §3.2 distortion of ANY UV map of a mesh.
 
     Args:
@@ -446,7 +481,8 @@ def distortion(vertices: npt.ArrayLike, faces: npt.ArrayLike, uv: npt.ArrayLike)
 
     Returns:
         A dict with ``angle``, ``area``, ``l2_stretch``, ``flipped`` and
-        ``degenerate``.
+        ``degenerate`` (§3.2), and ``uv_islands`` and ``overlapping_islands``
+        (islands whose UV boundary crosses itself; see :func:`overlaps`).
     """
     v = _vertices(vertices)
     f = _indices(faces, "faces", 3)
@@ -457,7 +493,48 @@ def distortion(vertices: npt.ArrayLike, faces: npt.ArrayLike, uv: npt.ArrayLike)
         u = u.reshape(0, 3, 2)
     if not ((u.ndim == 3 and u.shape[1:] == (3, 2)) or (u.ndim == 2 and u.shape[1] == 2)):
         raise _input_error(f"uv must have shape (F, 3, 2) or (V, 2), got {u.shape}")
-    return _metrics(_arappp.distortion(v, f, np.ascontiguousarray(u, dtype=np.float64)))
+    u = np.ascontiguousarray(u, dtype=np.float64)
+    measured: dict = _arappp.distortion(v, f, u)
+    corner_uv = u if u.ndim == 3 else np.ascontiguousarray(u[f.astype(np.int64)])
+    _, count, overlapping = _arappp.overlaps(v.shape[0], f, corner_uv)
+    measured["uv_islands"] = count
+    measured["overlapping_islands"] = len(overlapping)
+    return measured  # type: ignore[return-value]
+
+
+def overlaps(faces: npt.ArrayLike, uv: npt.ArrayLike) -> Overlaps:
+    """Which UV islands of ANY per-corner UV map cross themselves.
+
+    A flip-free map of a disk is one-to-one exactly when its UV boundary is a
+    simple curve; an island whose boundary crosses itself gives two places of
+    the surface the same texels, which no flip count shows. Overlap between
+    two different islands is not counted (that is the packer's job).
+
+    Args:
+        faces: (F, 3) vertex ids.
+        uv: (F, 3, 2) UV of every face corner (Blender's per-loop UVs, ``Unwrap.uv``).
+
+    Returns:
+        :class:`Overlaps`: the islands (faces joined across edges whose UVs
+        agree at both ends) and the overlapping ones, each with an example
+        pair of crossing edges.
+    """
+    f = _indices(faces, "faces", 3)
+    u = _as_array(uv, "uv")
+    if u.size == 0 and f.shape[0] == 0:
+        u = u.reshape(0, 3, 2)
+    if u.dtype.kind not in "fiu" or u.ndim != 3 or u.shape[1:] != (3, 2):
+        raise _input_error(f"uv must be numbers of shape (F, 3, 2), got {u.dtype} {u.shape}")
+    vertex_count = int(f.max()) + 1 if f.size else 0
+    face_island, count, found = _arappp.overlaps(vertex_count, f, np.ascontiguousarray(u, dtype=np.float64))
+    return Overlaps(
+        face_island=face_island,
+        island_count=count,
+        overlapping=[
+            IslandOverlap(island=i, crossings=c, example_edges=(tuple(e[0]), tuple(e[1])))  # type: ignore[arg-type]
+            for i, c, e in found
+        ],
+    )
 
 
 def _index_vector(x: Any, name: str) -> np.ndarray:

@@ -51,6 +51,11 @@ def distortion(
     faces: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
     uv: npt.NDArray[np.float64],
 ) -> dict[str, float | int]: ...
+def overlaps(
+    vertex_count: int,
+    faces: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
+    uv: npt.NDArray[np.float64],
+) -> tuple[npt.NDArray[np.uint32], int, list[tuple[int, int, list[list[int]]]]]: ...
 def _panic_for_test(message: str) -> None: ...
 def lscm(
     vertices: npt.NDArray[np.float64],

@@ -11,6 +11,7 @@
 //! * [`Solver`] — the same, split into precompute (factorization kept) and solve.
 //! * [`unwrap`] — what a real mesh needs: seams, islands, pins; per-corner UVs.
 //! * [`distortion`] — the §3.2 metrics of ANY per-corner UV map.
+//! * [`overlaps`] — which UV islands of ANY per-corner map cross themselves.
 
 pub mod error;
 pub mod options;
@@ -35,6 +36,7 @@ pub mod holes;
 pub mod arap;
 pub mod noflip;
 pub mod polish;
+pub mod overlap;
 
 pub use error::MeshError;
 pub use metrics::{distortion, distortion_per_vertex, Metrics};
@@ -45,3 +47,4 @@ pub use lscm::{lscm, Lscm, LscmResult};
 pub use arap::{arap, Arap};
 pub use holes::{arappp_multi_boundary, HoleFilling};
 pub use unwrap::{unwrap, IslandReport, Pin, Unwrap};
+pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};

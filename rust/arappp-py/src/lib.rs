@@ -492,6 +492,32 @@ fn distortion<'py>(
     metrics_dict(py, &metrics)
 }
 
+/// Native entry point behind `arappp.overlaps`: the UV islands of per-corner
+/// `uv` (F, 3, 2) and those whose boundary crosses itself, as
+/// (face_island (F,), island count, [(island, crossings, ((a, b), (c, d)))]).
+#[pyfunction]
+fn overlaps<'py>(
+    py: Python<'py>,
+    vertex_count: usize,
+    faces: Indices<'py>,
+    uv: PyReadonlyArray3<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray1<u32>>, usize, Vec<(usize, usize, [[u32; 2]; 2])>)> {
+    let face_rows = faces.rows::<3>("faces")?;
+    let shape = uv.shape();
+    if shape[1] != 3 || shape[2] != 2 {
+        return Err(input_error(py, format!("uv must have shape (F, 3, 2), got {shape:?}")));
+    }
+    let flat = uv.as_slice().map_err(|e| input_error(py, format!("uv: {e}")))?;
+    let corner_uv: &[[[f64; 2]; 3]] =
+        bytemuck::try_cast_slice(flat).map_err(|e| input_error(py, format!("uv: cannot view as (F, 3, 2): {e:?}")))?;
+    let found = detached(py, || {
+        let faces = faces_u32(&face_rows, vertex_count)?;
+        Ok(core::overlaps(&faces, corner_uv)?)
+    })?;
+    let islands = found.overlapping.iter().map(|o| (o.island, o.crossings, o.example_edges)).collect();
+    Ok((PyArray1::from_vec(py, found.islands.face_island), found.islands.count, islands))
+}
+
 /// A 1-D index array as the Python half hands it over: int32 and uint32 are
 /// read in place (Blender's own arrays are int32), int64 is narrowed.
 #[derive(FromPyObject)]
@@ -591,6 +617,7 @@ fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LARGE_ISLAND_FACES", core::options::LARGE_ISLAND_FACES)?;
     m.add_function(wrap_pyfunction!(unwrap, m)?)?;
     m.add_function(wrap_pyfunction!(distortion, m)?)?;
+    m.add_function(wrap_pyfunction!(overlaps, m)?)?;
     m.add_function(wrap_pyfunction!(lscm, m)?)?;
     m.add_function(wrap_pyfunction!(arap, m)?)?;
     m.add_function(wrap_pyfunction!(face_islands, m)?)?;
