@@ -37,6 +37,7 @@ pub mod arap;
 pub mod noflip;
 pub mod polish;
 pub mod overlap;
+pub mod charts;
 
 pub use error::MeshError;
 pub use metrics::{distortion, distortion_per_vertex, Metrics};
@@ -48,3 +49,4 @@ pub use arap::{arap, Arap};
 pub use holes::{arappp_multi_boundary, HoleFilling};
 pub use unwrap::{unwrap, IslandReport, Pin, Unwrap};
 pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};
+pub use charts::{unwrap_charts, ChartBound, Charts};

@@ -1,0 +1,608 @@
+//! Auto Seams: a mesh cut into charts whose ARAP++ maps each meet a
+//! distortion bound, are flip-free, do not overlap themselves and are not
+//! mirrored, without an artist placing seams.
+//!
+//! The strategy is top-down, with the solver as the judge:
+//! 1. every island of the mesh (as the user's seams cut it) is unwrapped as
+//!    it is (closed or higher-genus charts through the automatic cut);
+//! 2. a chart that misses the bound ([`ChartBound`]) is split in two along
+//!    its normals ([`split_by_normals`], two proxies of Variational Shape
+//!    Approximation, Cohen-Steiner et al. 2004), so the new seam runs where
+//!    the surface turns most — along creases and round the far side of a
+//!    limb — and both halves are unwrapped again, until every chart passes;
+//! 3. neighbouring charts are merged back while the merged chart still passes
+//!    ([`merge_round`]), because binary splits overshoot.
+//!
+//! Every chart that comes back was checked on its final map, so the
+//! guarantees hold by construction; a chart of one triangle always passes.
+//! See docs/DESIGN.md ("Auto Seams") for the measurements behind the choices.
+
+use crate::error::MeshError;
+use crate::metrics::distortion;
+use crate::options::Options;
+use crate::overlap::overlaps;
+use crate::solver::Timings;
+use crate::unwrap::{unwrap, IslandReport, Pin, Unwrap};
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap, HashSet};
+use std::time::Instant;
+
+/// What every chart's map must satisfy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChartBound {
+    /// Largest L²(S) stretch (Sander et al. 2001, normalised so 1 is ideal).
+    pub l2_stretch: f64,
+    /// Largest §3.2 area distortion of a chart on its own, if any.
+    pub area: Option<f64>,
+    /// Rounds of pairwise merging after the splits (0: none).
+    pub merge_rounds: usize,
+}
+
+/// The L² bound artists get by default: 10 % RMS stretch.
+pub const DEFAULT_L2_BOUND: f64 = 1.1;
+
+impl Default for ChartBound {
+    fn default() -> Self {
+        ChartBound { l2_stretch: DEFAULT_L2_BOUND, area: None, merge_rounds: 4 }
+    }
+}
+
+impl ChartBound {
+    pub fn with_l2_stretch(mut self, bound: f64) -> Self {
+        self.l2_stretch = bound;
+        self
+    }
+    pub fn with_area(mut self, bound: Option<f64>) -> Self {
+        self.area = bound;
+        self
+    }
+    pub fn with_merge_rounds(mut self, rounds: usize) -> Self {
+        self.merge_rounds = rounds;
+        self
+    }
+    fn validate(&self) -> Result<(), MeshError> {
+        if !(self.l2_stretch >= 1.0 && self.l2_stretch.is_finite()) {
+            return Err(MeshError::InvalidOption(format!(
+                "the L2 stretch bound must be a finite number >= 1 (1 is an isometry), got {}",
+                self.l2_stretch
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Result of [`unwrap_charts`]: the unwrap, one island per chart, and the cut.
+#[derive(Debug, Clone)]
+pub struct Charts {
+    /// UVs, metrics and one [`IslandReport`] per chart (faces in input ids).
+    pub unwrap: Unwrap,
+    /// (F,) chart of every face: its index in `unwrap.islands`.
+    pub face_chart: Vec<u32>,
+    /// The seams the charts add (chart borders and each chart's own automatic
+    /// cut), as pairs of input vertex ids; the user's seams are not repeated.
+    pub seams: Vec<[u32; 2]>,
+    /// Total 3D length of `seams`.
+    pub seam_length: f64,
+    /// Charts that miss the bound (only charts that failed for another reason,
+    /// such as a non-manifold edge, which no seam can mend).
+    pub failed: usize,
+}
+
+#[inline]
+fn edge_key(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn length(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+fn normalized(a: [f64; 3]) -> [f64; 3] {
+    let l = length(a);
+    if l > 0.0 {
+        [a[0] / l, a[1] / l, a[2] / l]
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+/// Unit normal and area of every face.
+fn face_frames(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> (Vec<[f64; 3]>, Vec<f64>) {
+    faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.map(|v| positions[v as usize]);
+            let n = cross(sub(b, a), sub(c, a));
+            (normalized(n), 0.5 * length(n))
+        })
+        .unzip()
+}
+
+/// Faces across each edge shared by exactly two faces that no seam cuts:
+/// `neighbours[f][c]` is the face across f's edge from corner c to c+1.
+fn face_neighbours(faces: &[[u32; 3]], seams: &HashSet<(u32, u32)>) -> Vec<[Option<u32>; 3]> {
+    let mut by_edge: HashMap<(u32, u32), Vec<(u32, usize)>> = HashMap::with_capacity(faces.len() * 2);
+    for (f, face) in faces.iter().enumerate() {
+        for c in 0..3 {
+            by_edge.entry(edge_key(face[c], face[(c + 1) % 3])).or_default().push((f as u32, c));
+        }
+    }
+    let mut neighbours = vec![[None; 3]; faces.len()];
+    for (key, uses) in by_edge {
+        if uses.len() == 2 && uses[0].0 != uses[1].0 && !seams.contains(&key) {
+            let ((f, c), (g, d)) = (uses[0], uses[1]);
+            neighbours[f as usize][c] = Some(g);
+            neighbours[g as usize][d] = Some(f);
+        }
+    }
+    neighbours
+}
+
+/// The principal direction of a set of unit normals (area-weighted), by
+/// power iteration on their covariance about the mean: the direction along
+/// which the chart's normals spread most.
+fn principal_spread(chart: &[u32], normals: &[[f64; 3]], areas: &[f64]) -> [f64; 3] {
+    let total: f64 = chart.iter().map(|&f| areas[f as usize]).sum::<f64>().max(f64::MIN_POSITIVE);
+    let mut mean = [0.0; 3];
+    for &f in chart {
+        for k in 0..3 {
+            mean[k] += areas[f as usize] * normals[f as usize][k] / total;
+        }
+    }
+    let mut cov = [[0.0; 3]; 3];
+    for &f in chart {
+        let d = sub(normals[f as usize], mean);
+        for i in 0..3 {
+            for j in 0..3 {
+                cov[i][j] += areas[f as usize] * d[i] * d[j];
+            }
+        }
+    }
+    // Start off every axis so no symmetric spread hides behind a zero start.
+    let mut x = normalized([0.57, 0.61, 0.55]);
+    for _ in 0..64 {
+        let y = [dot(cov[0], x), dot(cov[1], x), dot(cov[2], x)];
+        if length(y) == 0.0 {
+            break;
+        }
+        x = normalized(y);
+    }
+    x
+}
+
+/// Splits a connected chart in two by its normals: two proxies (unit normals)
+/// start at the extremes of the normals' principal spread, and Lloyd
+/// iterations alternate region growing from one seed face per proxy (a face
+/// joins the region whose proxy it deviates least from, cost a_f·|n_f − p|²,
+/// the L^{2,1} metric of Variational Shape Approximation) with refitting each
+/// proxy to its region's mean normal. Regions grow over `neighbours`, so both
+/// halves are connected. Returns the faces of the second half; empty when the
+/// chart cannot be split (a single face).
+fn split_by_normals(chart: &[u32], normals: &[[f64; 3]], areas: &[f64], neighbours: &[[Option<u32>; 3]], label: &[u32]) -> Vec<u32> {
+    if chart.len() < 2 {
+        return Vec::new();
+    }
+    let own = label[chart[0] as usize];
+    let e = principal_spread(chart, normals, areas);
+    let by = |f: &u32| (dot(normals[*f as usize], e), Reverse(*f));
+    let s0 = *chart.iter().max_by(|a, b| by(a).partial_cmp(&by(b)).unwrap()).unwrap();
+    let s1 = *chart.iter().min_by(|a, b| by(a).partial_cmp(&by(b)).unwrap()).unwrap();
+    let (mut seeds, mut proxies) = ([s0, s1], [normals[s0 as usize], normals[s1 as usize]]);
+    if s0 == s1 {
+        // All normals equal (a flat chart): split by distance instead.
+        seeds[1] = *chart.iter().find(|&&f| f != s0).unwrap();
+    }
+    let cost = |f: u32, p: [f64; 3]| areas[f as usize] * dot(sub(normals[f as usize], p), sub(normals[f as usize], p));
+    let mut region: HashMap<u32, u8> = HashMap::with_capacity(chart.len());
+    for _ in 0..8 {
+        region.clear();
+        // Costs are compared as integers (bits of a non-negative f64) so ties
+        // break by face id and the result does not depend on hashing.
+        let mut heap: BinaryHeap<Reverse<(u64, u32, u8, u32)>> = BinaryHeap::new();
+        let mut order = 0u32;
+        for (r, &s) in seeds.iter().enumerate() {
+            heap.push(Reverse((0, order, r as u8, s)));
+            order += 1;
+        }
+        while let Some(Reverse((_, _, r, f))) = heap.pop() {
+            if region.contains_key(&f) {
+                continue;
+            }
+            region.insert(f, r);
+            for g in neighbours[f as usize].iter().flatten() {
+                if label[*g as usize] == own && !region.contains_key(g) {
+                    heap.push(Reverse((cost(*g, proxies[r as usize]).to_bits(), order, r, *g)));
+                    order += 1;
+                }
+            }
+        }
+        let mut changed = false;
+        for r in 0..2u8 {
+            let members = chart.iter().filter(|f| region.get(f) == Some(&r));
+            let mut sum = [0.0; 3];
+            for &f in members.clone() {
+                for k in 0..3 {
+                    sum[k] += areas[f as usize] * normals[f as usize][k];
+                }
+            }
+            let p = normalized(sum);
+            proxies[r as usize] = p;
+            let best = members
+                .min_by(|a, b| (cost(**a, p), **a).partial_cmp(&(cost(**b, p), **b)).unwrap())
+                .copied();
+            if let Some(best) = best {
+                if best != seeds[r as usize] {
+                    seeds[r as usize] = best;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let second: Vec<u32> = chart.iter().copied().filter(|f| region.get(f) == Some(&1)).collect();
+    if second.is_empty() || second.len() == chart.len() {
+        // Proxies collapsed onto one region: halve by growth order instead.
+        return chart[chart.len() / 2..].to_vec();
+    }
+    second
+}
+
+/// Whether one chart's map meets the bound: solved, L² within it, nothing
+/// flipped, positive total area (not mirrored), and a UV
+/// boundary that does not cross itself.
+fn chart_passes(report: &IslandReport, uv: &[[[f64; 2]; 3]], faces: &[[u32; 3]], bound: &ChartBound) -> bool {
+    let Some(m) = report.metrics else { return false };
+    // Degenerate UV faces are not asked about: a sliver of the surface maps to
+    // a sliver, and no seam changes that.
+    if !(m.l2_stretch <= bound.l2_stretch) || m.flipped > 0 || bound.area.is_some_and(|a| !(m.area <= a)) {
+        return false;
+    }
+    let chart_faces: Vec<[u32; 3]> = report.faces.iter().map(|&f| faces[f as usize]).collect();
+    let chart_uv: Vec<[[f64; 2]; 3]> = report.faces.iter().map(|&f| uv[f as usize]).collect();
+    let area: f64 = chart_uv.iter().map(|t| crate::geometry::signed_area_2d(t[0], t[1], t[2])).sum();
+    if !(area > 0.0) {
+        return false;
+    }
+    overlaps(&chart_faces, &chart_uv).map(|o| o.overlapping.is_empty()).unwrap_or(false)
+}
+
+/// Unwraps the faces `active` (input ids) as charts: one core [`unwrap`] of
+/// that sub-mesh with every chart border as a seam. Returns, per chart, its
+/// report (faces in input ids) and its UVs in input face order (`uv[f]` set
+/// for its faces).
+fn solve_charts(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    active: &[u32],
+    seams: &[[u32; 2]],
+    pins: &[Pin],
+    options: &Options,
+    uv: &mut [[[f64; 2]; 3]],
+) -> Result<Vec<IslandReport>, MeshError> {
+    let sub_faces: Vec<[u32; 3]> = active.iter().map(|&f| faces[f as usize]).collect();
+    let mut used = vec![false; positions.len()];
+    for f in &sub_faces {
+        for &v in f {
+            used[v as usize] = true;
+        }
+    }
+    let sub_pins: Vec<Pin> = pins.iter().copied().filter(|p| used.get(p.0 as usize) == Some(&true)).collect();
+    let edges: HashSet<(u32, u32)> = sub_faces.iter().flat_map(|f| (0..3).map(move |c| edge_key(f[c], f[(c + 1) % 3]))).collect();
+    let sub_seams: Vec<[u32; 2]> = seams.iter().copied().filter(|s| edges.contains(&edge_key(s[0], s[1]))).collect();
+    let mut opts = options.clone();
+    opts.auto_cut = true;
+    if opts.fixed_vertex.is_some_and(|v| !used.get(v as usize).copied().unwrap_or(false)) {
+        opts.fixed_vertex = None;
+    }
+    let result = unwrap(positions, &sub_faces, &sub_seams, &sub_pins, &opts)?;
+    let mut reports = result.islands;
+    for report in &mut reports {
+        for f in report.faces.iter_mut() {
+            *f = active[*f as usize];
+        }
+    }
+    for (k, &f) in active.iter().enumerate() {
+        uv[f as usize] = result.corner_uv[k];
+    }
+    Ok(reports)
+}
+
+/// Chart borders: the edges between faces of different charts, plus the
+/// user's seams.
+fn border_seams(faces: &[[u32; 3]], label: &[u32], user: &[[u32; 2]]) -> Vec<[u32; 2]> {
+    let mut first: HashMap<(u32, u32), u32> = HashMap::with_capacity(faces.len() * 2);
+    let mut out: Vec<[u32; 2]> = user.to_vec();
+    for (f, face) in faces.iter().enumerate() {
+        for c in 0..3 {
+            let key = edge_key(face[c], face[(c + 1) % 3]);
+            match first.get(&key) {
+                Some(&g) if label[g as usize] != label[f] => out.push([key.0, key.1]),
+                Some(_) => {}
+                None => {
+                    first.insert(key, f as u32);
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// State of the search: a label per face and, per chart label, whether the
+/// chart passed and its report.
+struct Search<'a> {
+    positions: &'a [[f64; 3]],
+    faces: &'a [[u32; 3]],
+    user_seams: &'a [[u32; 2]],
+    pins: &'a [Pin],
+    options: &'a Options,
+    bound: ChartBound,
+    normals: Vec<[f64; 3]>,
+    areas: Vec<f64>,
+    neighbours: Vec<[Option<u32>; 3]>,
+    label: Vec<u32>,
+    uv: Vec<[[f64; 2]; 3]>,
+    /// Final report per label, for charts that passed or can never pass.
+    done: HashMap<u32, (IslandReport, bool)>,
+    next_label: u32,
+    timings: Timings,
+}
+
+impl Search<'_> {
+    fn add_timings(&mut self, reports: &[IslandReport]) {
+        for r in reports {
+            self.timings.setup += r.timings.setup;
+            self.timings.factorization += r.timings.factorization;
+            self.timings.local += r.timings.local;
+            self.timings.solve += r.timings.solve;
+        }
+    }
+
+    /// Splits until every chart passes or cannot be split.
+    fn split_until_bounded(&mut self) -> Result<(), MeshError> {
+        let mut active: Vec<u32> = (0..self.faces.len() as u32).collect();
+        while !active.is_empty() {
+            let seams = border_seams(self.faces, &self.label, self.user_seams);
+            let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, self.options, &mut self.uv)?;
+            self.add_timings(&reports);
+            let mut next_active = Vec::new();
+            for report in reports {
+                // One label per chart: a chart found by the unwrap (the user's
+                // islands, in the first round) gets a fresh label.
+                let chart = self.next_label;
+                self.next_label += 1;
+                for &f in &report.faces {
+                    self.label[f as usize] = chart;
+                }
+                let passes = chart_passes(&report, &self.uv, self.faces, &self.bound);
+                // Only distortion, flips and overlap are mended by cutting; an
+                // island the core refused for its topology keeps its error.
+                let splittable = report.faces.len() > 1
+                    && matches!(report.error, None | Some(MeshError::NoFlipFreeMap { .. }) | Some(MeshError::CutFailed { .. }));
+                if passes || !splittable {
+                    self.done.insert(chart, (report, passes));
+                    continue;
+                }
+                let second = split_by_normals(&report.faces, &self.normals, &self.areas, &self.neighbours, &self.label);
+                let other = self.next_label;
+                self.next_label += 1;
+                for &f in &second {
+                    self.label[f as usize] = other;
+                }
+                next_active.extend_from_slice(&report.faces);
+            }
+            next_active.sort_unstable();
+            active = next_active;
+        }
+        Ok(())
+    }
+
+    /// One round of merging: each passing chart proposes the neighbour it
+    /// shares the longest border with; proposals that pair two charts not
+    /// already paired are solved together (one core call, in parallel), and a
+    /// merged chart that passes replaces its two halves.
+    fn merge_round(&mut self) -> Result<usize, MeshError> {
+        let mut shared: HashMap<(u32, u32), f64> = HashMap::new();
+        for (f, face) in self.faces.iter().enumerate() {
+            let a = self.label[f];
+            for c in 0..3 {
+                if let Some(g) = self.neighbours[f][c] {
+                    let b = self.label[g as usize];
+                    if a < b {
+                        let len = length(sub(self.positions[face[c] as usize], self.positions[face[(c + 1) % 3] as usize]));
+                        *shared.entry((a, b)).or_default() += len;
+                    }
+                }
+            }
+        }
+        let passing = |l: &u32| self.done.get(l).is_some_and(|d| d.1);
+        let mut candidates: Vec<((u32, u32), f64)> = shared.into_iter().filter(|((a, b), _)| passing(a) && passing(b)).collect();
+        // Longest border first; ties by label, so the pairing is reproducible.
+        candidates.sort_by(|x, y| y.1.partial_cmp(&x.1).unwrap().then(x.0.cmp(&y.0)));
+        let mut taken = HashSet::new();
+        let mut pairs = Vec::new();
+        for ((a, b), _) in candidates {
+            if !taken.contains(&a) && !taken.contains(&b) {
+                taken.insert(a);
+                taken.insert(b);
+                pairs.push((a, b));
+            }
+        }
+        if pairs.is_empty() {
+            return Ok(0);
+        }
+        // Trial labels: each pair shares its first chart's label.
+        let mut trial = self.label.clone();
+        let pair_of: HashMap<u32, u32> = pairs.iter().flat_map(|&(a, b)| [(a, a), (b, a)]).collect();
+        let mut active = Vec::new();
+        for (f, l) in trial.iter_mut().enumerate() {
+            if let Some(&to) = pair_of.get(l) {
+                *l = to;
+                active.push(f as u32);
+            }
+        }
+        let seams = border_seams(self.faces, &trial, self.user_seams);
+        let mut trial_uv = self.uv.clone();
+        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, self.options, &mut trial_uv)?;
+        self.add_timings(&reports);
+        let mut merged = 0;
+        for report in reports {
+            let first = report.faces[0] as usize;
+            let (a, b) = match pairs.iter().find(|&&(a, _)| a == trial[first]) {
+                Some(&p) => p,
+                None => continue,
+            };
+            // Two charts that touch only through a non-manifold edge come back
+            // as two islands: that is no merge.
+            let size = |l: u32| self.done.get(&l).map_or(0, |d| d.0.faces.len());
+            if report.faces.len() != size(a) + size(b) {
+                continue;
+            }
+            if chart_passes(&report, &trial_uv, self.faces, &self.bound) {
+                for &f in &report.faces {
+                    self.label[f as usize] = a;
+                    self.uv[f as usize] = trial_uv[f as usize];
+                }
+                self.done.remove(&b);
+                self.done.insert(a, (report, true));
+                merged += 1;
+            }
+        }
+        Ok(merged)
+    }
+}
+
+/// Scales one chart's UVs about their centroid so that its UV area equals its
+/// surface area. Each chart's solve leaves it at its own scale (a start map's,
+/// a few iterations from the isometric fixed point); packing equalises texel
+/// density the same way, and the §3.2 area distortion of the whole map then
+/// measures shape, not the charts' arbitrary scales. A uniform scale changes
+/// no chart's L², flips or overlaps.
+fn match_surface_area(positions: &[[f64; 3]], faces: &[[u32; 3]], chart: &[u32], uv: &mut [[[f64; 2]; 3]]) {
+    let mut area3 = 0.0;
+    let mut area2 = 0.0;
+    let mut centroid = [0.0; 2];
+    for &f in chart {
+        let [a, b, c] = faces[f as usize].map(|v| positions[v as usize]);
+        area3 += crate::geometry::area_3d(a, b, c);
+        let t = uv[f as usize];
+        area2 += crate::geometry::signed_area_2d(t[0], t[1], t[2]);
+        for p in t {
+            centroid[0] += p[0];
+            centroid[1] += p[1];
+        }
+    }
+    let n = (3 * chart.len()) as f64;
+    centroid = [centroid[0] / n, centroid[1] / n];
+    let scale = (area3 / area2).sqrt();
+    if !(scale.is_finite() && scale > 0.0) {
+        return;
+    }
+    for &f in chart {
+        for p in uv[f as usize].iter_mut() {
+            *p = [centroid[0] + scale * (p[0] - centroid[0]), centroid[1] + scale * (p[1] - centroid[1])];
+        }
+    }
+}
+
+/// Unwraps `faces` (F×3 over `positions` V×3, the user's `seams` S×2 and
+/// `pins` held exactly) with ARAP++ as charts that each meet `bound`: L²
+/// stretch at most `bound.l2_stretch`, no flipped face, not mirrored, and no
+/// overlap (a chart's UV boundary never crosses itself, so its map is
+/// one-to-one). Closed and higher-genus charts are cut by the automatic cut
+/// (`options.auto_cut` is implied).
+///
+/// Returns `Err` for the input no chart could survive, as [`unwrap`] does.
+pub fn unwrap_charts(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    seams: &[[u32; 2]],
+    pins: &[Pin],
+    options: &Options,
+    bound: &ChartBound,
+) -> Result<Charts, MeshError> {
+    let start = Instant::now();
+    bound.validate()?;
+    let (normals, areas) = face_frames(positions, faces);
+    let user: HashSet<(u32, u32)> = seams.iter().map(|s| edge_key(s[0], s[1])).collect();
+    let neighbours = face_neighbours(faces, &user);
+    let mut search = Search {
+        positions,
+        faces,
+        user_seams: seams,
+        pins,
+        options,
+        bound: *bound,
+        normals,
+        areas,
+        neighbours,
+        label: vec![0; faces.len()],
+        uv: vec![[[0.0; 2]; 3]; faces.len()],
+        done: HashMap::new(),
+        next_label: 0,
+        timings: Timings::default(),
+    };
+    search.split_until_bounded()?;
+    for _ in 0..bound.merge_rounds {
+        if search.merge_round()? == 0 {
+            break;
+        }
+    }
+
+    // Charts in order of their first face, as unwrap orders islands.
+    let mut charts: Vec<(IslandReport, bool)> = search.done.into_values().collect();
+    charts.sort_by_key(|(r, _)| r.faces[0]);
+    let mut face_chart = vec![0u32; faces.len()];
+    for (k, (r, _)) in charts.iter().enumerate() {
+        for &f in &r.faces {
+            face_chart[f as usize] = k as u32;
+        }
+    }
+    let borders = border_seams(faces, &face_chart, &[]);
+    let mut added: Vec<[u32; 2]> = borders.into_iter().filter(|s| !user.contains(&edge_key(s[0], s[1]))).collect();
+    for (r, _) in &charts {
+        added.extend(r.auto_seams.iter().map(|s| [s[0].min(s[1]), s[0].max(s[1])]));
+    }
+    added.sort_unstable();
+    added.dedup();
+    let seam_length = added.iter().map(|s| length(sub(positions[s[0] as usize], positions[s[1] as usize]))).sum();
+
+    let ok: Vec<u32> = charts.iter().filter(|(r, _)| r.error.is_none()).flat_map(|(r, _)| r.faces.iter().copied()).collect();
+    let mut uv = search.uv;
+    for (r, _) in charts.iter().filter(|(r, _)| r.error.is_none() && r.pins == 0) {
+        match_surface_area(positions, faces, &r.faces, &mut uv);
+    }
+    for (r, _) in charts.iter().filter(|(r, _)| r.error.is_some()) {
+        for &f in &r.faces {
+            uv[f as usize] = [[0.0; 2]; 3];
+        }
+    }
+    let metrics = if ok.is_empty() {
+        crate::metrics::Metrics::default()
+    } else {
+        let ok_faces: Vec<[u32; 3]> = ok.iter().map(|&f| faces[f as usize]).collect();
+        let ok_uv: Vec<[[f64; 2]; 3]> = ok.iter().map(|&f| uv[f as usize]).collect();
+        distortion(positions, &ok_faces, &ok_uv)?
+    };
+    let failed = charts.iter().filter(|(_, passes)| !passes).count();
+    let history = charts.iter().filter(|(r, _)| r.error.is_none()).max_by_key(|(r, _)| r.faces.len()).map(|(r, _)| r.history.clone()).unwrap_or_default();
+    let mut timings = search.timings;
+    timings.total = start.elapsed().as_secs_f64();
+    let islands = charts.into_iter().map(|(r, _)| r).collect();
+    Ok(Charts { unwrap: Unwrap { corner_uv: uv, metrics, history, islands, timings }, face_chart, seams: added, seam_length, failed })
+}
