@@ -123,7 +123,14 @@ class UV_OT_arappp_unwrap(Operator):
     bl_label = "ARAP++"
     bl_options = {'REGISTER', 'UNDO'}
 
-    __annotations__ = _option_props()
+    # Not a preference: whether the current UVs hold the seams is a property of the asset at hand.
+    __annotations__ = dict(
+        _option_props(),
+        seams_from_uv=BoolProperty(
+            name="Seams from UV Islands", default=False,
+            description="First mark seams where the active UV map is split (UV > Seams from Islands), "
+                        "so an asset whose seams live only in its UVs keeps its islands"),
+    )
 
     @classmethod
     def poll(cls, context):
@@ -155,6 +162,7 @@ class UV_OT_arappp_unwrap(Operator):
         layout.use_property_split = True
         layout.use_property_decorate = False
         col = layout.column()
+        col.prop(self, "seams_from_uv")
         col.prop(self, "weights")
         col.prop(self, "fitting")
         col.prop(self, "initial_map")
@@ -189,6 +197,13 @@ class UV_OT_arappp_unwrap(Operator):
         prefs = addon_preferences(context)
         show_summary = True if prefs is None else prefs.show_distortion_summary
         t_start = time.perf_counter()
+        global last_summary
+        if self.seams_from_uv:
+            problem = self._seams_from_uv(context)
+            if problem:
+                last_summary = None
+                self.report({'ERROR'}, "ARAP++: " + problem + "; nothing was changed")
+                return {'CANCELLED'}
 
         # Gather every mesh once (objects sharing a mesh come through once).
         work = []
@@ -248,7 +263,6 @@ class UV_OT_arappp_unwrap(Operator):
                     wm.progress_update(done)
                 written.append((ob, bm, uv_layer, mesh, ok))
         except Exception as ex:
-            global last_summary
             last_summary = None
             where = ("{} of \"{}\"".format(island.describe(), ob.name) if island is not None
                      else "\"{}\"".format(ob.name) if ob is not None else "set-up")
@@ -275,6 +289,28 @@ class UV_OT_arappp_unwrap(Operator):
 
         self._report(written, failed, time.perf_counter() - t_start, show_summary, options, wrote)
         return {'FINISHED'}
+
+    def _seams_from_uv(self, context):
+        """Mark seams along the active UV map's island boundaries with Blender's own operator.
+
+        Returns what stops it (a mesh with selected faces but no UV map), or None when done.
+        """
+        import bmesh
+        obs = [ob for ob in context.objects_in_mode_unique_data if ob.type == 'MESH' and ob.data.total_face_sel]
+        missing = [ob.name for ob in obs if bmesh.from_edit_mesh(ob.data).loops.layers.uv.active is None]
+        if missing:
+            return "no UV map to take seams from on {}".format(", ".join('"{}"'.format(n) for n in missing))
+        if not obs:
+            return None
+        if not context.scene.tool_settings.use_uv_select_sync:
+            # Without sync selection Seams from Islands reads only the selected UVs: select those of
+            # the selected faces, as the packer later needs anyway.
+            bpy.ops.uv.select_all(action='SELECT')
+        try:
+            bpy.ops.uv.seams_from_islands(mark_seams=True, mark_sharp=False)
+        except RuntimeError as ex:
+            return "Seams from Islands failed: {}".format(str(ex).strip())
+        return None
 
     def _place_islands(self, islands):
         """Bring unpinned islands into the unit tile at one common scale.
@@ -364,6 +400,9 @@ class UV_OT_arappp_unwrap(Operator):
         last_summary = dict(
             islands=n_ok, faces=n_faces, triangles=n_tris, seconds=seconds, flipped=flipped,
             finite=finite, failed=[(ob.name, len(isl.faces), isl.error) for ob, _bm, _uvl, isl in failed],
+            # Blender face indices of the failed islands, per object: the batch tool measures and
+            # reports the other faces only.
+            failed_faces=_failed_faces(failed),
             options=dict(options, pack_islands=self.pack_islands, margin=self.margin,
                          pack_shape=self.pack_shape, correct_aspect=self.correct_aspect),
             **{k: (v[0] / v[1] if v[1] else None) for k, v in weighted.items()},
@@ -386,6 +425,13 @@ class UV_OT_arappp_unwrap(Operator):
 
 # Summary of the most recent run in this session; see ``_report``.
 last_summary = None
+
+
+def _failed_faces(failed):
+    out = {}
+    for ob, _bm, _uvl, island in failed:
+        out.setdefault(ob.name, []).extend(int(f) for f in island.faces)
+    return {name: sorted(faces) for name, faces in out.items()}
 
 
 def _count(n):

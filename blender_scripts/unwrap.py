@@ -8,7 +8,12 @@ IN is a mesh file (.obj .ply .gltf .glb .blend, and .off read by this script), t
 ``@suzanne`` (Blender's monkey with seams this script marks), or a folder of such files. OUT is a
 .blend, .obj, .glb/.gltf or .ply file, or a folder when IN is a folder. Seams come from marked edges
 (.blend) or a CGAL ``*.selection.txt`` file (``--seams``; line 3 = seam edges as pairs of 0-based
-vertex ids in the input file's order). Prints a metrics table, or JSON with ``--json``.
+vertex ids in the input file's order), or from the active UV map's islands (``--seams-from-uv``).
+Prints a metrics table, or JSON with ``--json``, on stdout; everything else goes to stderr.
+
+Exit status: 0 when every island of every file unwrapped; 1 when a file could not be read or written,
+a UV is not finite, or an island failed (``--allow-partial`` accepts failed islands in a file where
+others unwrapped); 2 for bad arguments.
 """
 
 import argparse
@@ -47,7 +52,11 @@ def parse_args(argv):
     ap.add_argument("--tolerance", type=float, default=1e-3)
     ap.add_argument("--stretch-theta", type=float, default=None)
     ap.add_argument("--holes", default="virtual_nodes", choices=["virtual_nodes", "lscm_init"])
+    ap.add_argument("--seams-from-uv", action="store_true",
+                    help="mark seams where the active UV map is split, as UV > Seams from Islands does")
     ap.add_argument("--auto-cut", action="store_true", help="cut closed islands open")
+    ap.add_argument("--allow-partial", action="store_true",
+                    help="exit 0 when some islands of a file failed but others unwrapped")
     ap.add_argument("--allow-flip", action="store_true", help="do not ask for the no-flip guarantee")
     ap.add_argument("--no-pack", action="store_true", help="do not pack islands")
     ap.add_argument("--margin", type=float, default=0.001)
@@ -86,29 +95,80 @@ def operator_module():
 
 # ---- reading ---------------------------------------------------------------------------------
 
+class BatchError(Exception):
+    """What went wrong with one file (unreadable, not a mesh, refused by the operator): reported as
+    one line naming the file, never as a traceback."""
+
+
+def check_input(path):
+    """Refuse a path that is missing, unreadable or of an unknown kind before Blender touches it."""
+    if str(path) == "@suzanne":
+        return
+    if not path.exists():
+        raise BatchError("no such file")
+    if not path.is_file():
+        raise BatchError("not a regular file")
+    if path.suffix.lower() not in MESH_EXTS:
+        raise BatchError("unsupported input format {!r}; expected one of {}".format(
+            path.suffix or path.name, ", ".join(MESH_EXTS)))
+    try:
+        with open(path, "rb") as fh:
+            first = fh.read(1)
+    except OSError as ex:
+        raise BatchError("cannot read it: {}".format(ex.strerror or ex)) from None
+    if not first:
+        raise BatchError("empty file")
+
+
+def check_output(path, folder):
+    if folder:
+        if path.exists() and not path.is_dir():
+            raise BatchError("the output of a folder must be a folder")
+        return
+    if path.suffix.lower() not in OUT_EXTS:
+        raise BatchError("unsupported output format {!r}; expected one of {}".format(
+            path.suffix or path.name, ", ".join(OUT_EXTS)))
+    if path.is_dir():
+        raise BatchError("the output is a folder; give a file name")
+
+
 def read_off(path):
-    with open(path) as fh:
+    with open(path, errors="replace") as fh:
         tokens = [t for line in fh for t in line.split("#")[0].split()]
     if not tokens or tokens[0] != "OFF":
-        raise ValueError("{}: not an OFF file".format(path))
-    nv, nf = int(tokens[1]), int(tokens[2])
-    pos = 4
-    verts = [tuple(float(x) for x in tokens[pos + 3 * i:pos + 3 * i + 3]) for i in range(nv)]
-    pos += 3 * nv
-    faces = []
-    for _ in range(nf):
-        k = int(tokens[pos])
-        faces.append(tuple(int(x) for x in tokens[pos + 1:pos + 1 + k]))
-        pos += 1 + k
+        raise BatchError("not an OFF file (no OFF header)")
+    try:
+        nv, nf = int(tokens[1]), int(tokens[2])
+        pos = 4
+        verts = [tuple(float(x) for x in tokens[pos + 3 * i:pos + 3 * i + 3]) for i in range(nv)]
+        pos += 3 * nv
+        faces = []
+        for _ in range(nf):
+            k = int(tokens[pos])
+            faces.append(tuple(int(x) for x in tokens[pos + 1:pos + 1 + k]))
+            pos += 1 + k
+    except (ValueError, IndexError):
+        raise BatchError("malformed OFF file (a number is missing or not a number)") from None
+    if any(len(v) != 3 for v in verts):
+        raise BatchError("malformed OFF file (the file ends inside the vertex list)")
+    if any(len(f) < 3 for f in faces) or any(not 0 <= i < nv for f in faces for i in f):
+        raise BatchError("malformed OFF file (a face has fewer than 3 vertices or a vertex id out of range)")
     return verts, faces
 
 
 def obj_positions(path):
+    """The OBJ's vertex positions in file order, or None when a "v" line is not three numbers
+    (Blender's importer may still read it; only the seam-file mapping then loses its check)."""
     verts = []
     with open(path, errors="replace") as fh:
         for line in fh:
             if line.startswith("v "):
-                verts.append(tuple(float(x) for x in line.split()[1:4]))
+                try:
+                    verts.append(tuple(float(x) for x in line.split()[1:4]))
+                except ValueError:
+                    return None
+                if len(verts[-1]) != 3:
+                    return None
     return verts
 
 
@@ -137,8 +197,24 @@ def suzanne():
     return [ob]
 
 
+def blender_error(ex):
+    """The text of an error Blender's operators raise, on one line without their "Error: " prefix."""
+    lines = [l.strip() for l in str(ex).splitlines() if l.strip()]
+    lines = [l[len("Error: "):] if l.startswith("Error: ") else l for l in lines]
+    return "; ".join(dict.fromkeys(lines)) or type(ex).__name__
+
+
 def import_mesh(path):
     """Import IN; returns (mesh objects, vertex positions in file order or None)."""
+    try:
+        return _import_mesh(path)
+    except RuntimeError as ex:  # how a Blender importer reports a file it cannot read
+        raise BatchError(blender_error(ex)) from None
+    except (OSError, UnicodeDecodeError) as ex:
+        raise BatchError("cannot read it: {}".format(getattr(ex, "strerror", None) or ex)) from None
+
+
+def _import_mesh(path):
     import bpy
     if str(path) == "@suzanne":
         clear_scene()
@@ -146,7 +222,10 @@ def import_mesh(path):
     ext = path.suffix.lower()
     if ext == ".blend":
         bpy.ops.wm.open_mainfile(filepath=str(path))
-        return [ob for ob in bpy.context.scene.objects if ob.type == 'MESH'], None
+        objs = [ob for ob in bpy.context.scene.objects if ob.type == 'MESH']
+        if not any(len(ob.data.polygons) for ob in objs):
+            raise BatchError("no mesh with faces in it")
+        return objs, None
     clear_scene()
     before = set(bpy.data.objects)
     file_positions = None
@@ -167,18 +246,23 @@ def import_mesh(path):
         bpy.context.scene.collection.objects.link(ob)
         file_positions = verts
     else:
-        raise ValueError("unsupported input {!r}; expected one of {}".format(path.name, ", ".join(MESH_EXTS)))
+        raise BatchError("unsupported input format {!r}; expected one of {}".format(ext, ", ".join(MESH_EXTS)))
     objs = [ob for ob in bpy.data.objects if ob not in before and ob.type == 'MESH']
-    if not objs:
-        raise ValueError("{}: no mesh imported".format(path))
+    if not objs or not any(len(ob.data.polygons) for ob in objs):
+        raise BatchError("no mesh with faces in it")
     return objs, file_positions
 
 
 def read_selection_seams(path):
-    lines = Path(path).read_text().splitlines()
-    ids = [int(x) for x in (lines[2].split() if len(lines) > 2 else [])]
+    try:
+        lines = Path(path).read_text(errors="replace").splitlines()
+        ids = [int(x) for x in (lines[2].split() if len(lines) > 2 else [])]
+    except OSError as ex:
+        raise BatchError("seam file {}: cannot read it: {}".format(path, ex.strerror or ex)) from None
+    except ValueError:
+        raise BatchError("seam file {}: line 3 is not a list of vertex ids".format(path)) from None
     if len(ids) % 2:
-        raise ValueError("{}: line 3 has an odd number of vertex ids".format(path))
+        raise BatchError("seam file {}: line 3 has an odd number of vertex ids".format(path))
     return list(zip(ids[0::2], ids[1::2]))
 
 
@@ -199,7 +283,7 @@ def vertex_map(objs, file_positions):
         # No independent copy of the positions (PLY, glTF): only the importer's order is available.
         counts = sum(len(ob.data.vertices) for ob in objs)
         if len(objs) != 1:
-            raise ValueError("a seam file needs a single-object input for this format")
+            raise BatchError("a seam file needs a single-object input for this format")
         return {i: (objs[0], i) for i in range(counts)}, "importer order (not verifiable)"
     size = sum(len(ob.data.vertices) for ob in objs)
     tree = kdtree.KDTree(size)
@@ -249,22 +333,37 @@ def unwrap_objects(objs, args):
     bpy.context.view_layer.objects.active = objs[0]
     bpy.ops.object.mode_set(mode='EDIT')
     bpy.ops.mesh.select_all(action='SELECT')
+    mod = operator_module()
+    if mod is not None:
+        mod.last_summary = None
     t0 = time.perf_counter()
-    result = bpy.ops.uv.arappp_unwrap(
-        weights=args.weights, fitting=args.fitting, iterations=args.iterations,
-        tolerance=args.tolerance, use_stretch=args.stretch_theta is not None,
-        stretch_theta=args.stretch_theta if args.stretch_theta is not None else 1.0,
-        holes=args.holes, auto_cut=args.auto_cut, no_flip=not args.allow_flip,
-        pack_islands=not args.no_pack, margin=args.margin, correct_aspect=False)
+    try:
+        result = bpy.ops.uv.arappp_unwrap(
+            seams_from_uv=args.seams_from_uv, weights=args.weights, fitting=args.fitting,
+            iterations=args.iterations, tolerance=args.tolerance,
+            use_stretch=args.stretch_theta is not None,
+            stretch_theta=args.stretch_theta if args.stretch_theta is not None else 1.0,
+            holes=args.holes, auto_cut=args.auto_cut, no_flip=not args.allow_flip,
+            pack_islands=not args.no_pack, margin=args.margin, correct_aspect=False)
+    except RuntimeError as ex:
+        # bpy.ops raises on any ERROR report. A run that finished (a solver error in one island)
+        # left its summary, and its failed islands are in it; a cancelled run changed nothing.
+        result = None
+        if getattr(mod, "last_summary", None) is None:
+            bpy.ops.object.mode_set(mode='OBJECT')
+            raise BatchError(blender_error(ex)) from None
     seconds = time.perf_counter() - t0
     bpy.ops.object.mode_set(mode='OBJECT')
-    mod = operator_module()
     summary = dict(getattr(mod, "last_summary", None) or {}) if mod else {}
-    return result, seconds, summary
+    return result or {'FINISHED'}, seconds, summary
 
 
-def mesh_metrics(ob):
-    """Distortion of the written UVs, measured by arappp on Blender's own triangulation."""
+def mesh_metrics(ob, skip_faces=()):
+    """Distortion of the written UVs, measured by arappp on Blender's own triangulation.
+
+    Faces in ``skip_faces`` were not unwrapped (their islands failed): their UVs are old or absent,
+    so they are left out of the figures, and with nothing left the figures are None.
+    """
     import numpy as np
     import arappp
     me = ob.data
@@ -274,19 +373,28 @@ def mesh_metrics(ob):
     me.loop_triangles.foreach_get("vertices", tris)
     loops = np.empty(n * 3, dtype=np.int64)
     me.loop_triangles.foreach_get("loops", loops)
+    poly = np.empty(n, dtype=np.int64)
+    me.loop_triangles.foreach_get("polygon_index", poly)
+    keep = np.ones(n, dtype=bool)
+    if len(skip_faces):
+        keep[np.isin(poly, np.asarray(list(skip_faces), dtype=np.int64))] = False
+    tris, loops = tris.reshape(-1, 3)[keep], loops.reshape(-1, 3)[keep]
+    m = dict(faces=len(me.polygons), unwrapped_faces=len(me.polygons) - len(skip_faces),
+             triangles=int(keep.sum()))
+    uvl = me.uv_layers.active
+    if m["triangles"] == 0 or uvl is None:
+        m.update(angle=None, area=None, l2_stretch=None, flipped=0, finite=True)
+        return m
     co = np.empty(len(me.vertices) * 3)
     me.vertices.foreach_get("co", co)
-    uvl = me.uv_layers.active
     uv_all = np.empty(len(me.loops) * 2)
     uvl.data.foreach_get("uv", uv_all)
-    uv = uv_all.reshape(-1, 2)[loops].reshape(n, 3, 2)
-    m = dict(arappp.distortion(co.reshape(-1, 3), tris.reshape(-1, 3), uv))
+    uv = uv_all.reshape(-1, 2)[loops.ravel()].reshape(-1, 3, 2)
+    m.update(arappp.distortion(co.reshape(-1, 3), tris, uv))
     a = uv[:, 1] - uv[:, 0]
     b = uv[:, 2] - uv[:, 0]
     m["flipped"] = int(((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) < 0).sum())
     m["finite"] = bool(np.isfinite(uv).all())
-    m["faces"] = len(me.polygons)
-    m["triangles"] = n
     return {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in m.items()}
 
 
@@ -352,11 +460,14 @@ def write_layout(path, objs):
 
 
 def run_one(inp, out, args):
-    import bpy  # noqa: F401  (fails early and clearly without Blender)
+    check_input(inp)
+    check_output(out, folder=False)
     where = ensure_operator(args.addon_source)
     t0 = time.perf_counter()
     objs, file_positions = import_mesh(inp)
     record = dict(input=str(inp), output=str(out), addon=where, objects=[ob.name for ob in objs])
+    # A mesh without a UV map has no old UVs for a failed island to keep.
+    had_uv = {ob.name: len(ob.data.uv_layers) > 0 for ob in objs}
     seam_file = args.seams
     if seam_file is None and not args.no_seam_file and str(inp) != "@suzanne":
         guess = inp.with_suffix(".selection.txt")
@@ -364,30 +475,94 @@ def run_one(inp, out, args):
     if seam_file:
         record.update(mark_seams(objs, file_positions, read_selection_seams(seam_file)))
         record["seam_file"] = seam_file
-    record["seams_marked"] = sum(e.use_seam for ob in objs for e in ob.data.edges)
     status, seconds, summary = unwrap_objects(objs, args)
+    # Counted after the unwrap, which marks the seams of --seams-from-uv.
+    record["seams_marked"] = sum(e.use_seam for ob in objs for e in ob.data.edges)
+    record["seams_from_uv"] = bool(args.seams_from_uv)
     record["status"] = sorted(status)
     record["unwrap_seconds"] = seconds
     record["islands"] = summary.get("islands")
-    record["failed_islands"] = [dict(object=o, faces=n, error=e) for o, n, e in summary.get("failed", [])]
-    per_object = {ob.name: mesh_metrics(ob) for ob in objs}
+    failed_faces = {name: list(faces) for name, faces in (summary.get("failed_faces") or {}).items()}
+    record["failed_islands"] = [
+        dict(object=o, faces=n, error=e, old_uvs_kept=had_uv.get(o, True))
+        for o, n, e in summary.get("failed", [])]
+
+    # Faces of failed islands on a mesh that had no UV map: with every island failed the map the
+    # operator added goes again, so OUT has no UVs rather than zeros; otherwise they hold (0, 0).
+    made_up = {}
+    for ob in objs:
+        skipped = failed_faces.get(ob.name, ())
+        if not skipped or had_uv[ob.name]:
+            continue
+        if len(skipped) >= len(ob.data.polygons) and ob.data.uv_layers.active is not None:
+            ob.data.uv_layers.remove(ob.data.uv_layers.active)
+            ob.data.update()  # the exporters read the evaluated mesh, which still has the map
+        else:
+            made_up[ob.name] = len(skipped)
+    record["uv_map_removed"] = sorted(ob.name for ob in objs if not had_uv[ob.name] and not ob.data.uv_layers)
+    if out.suffix.lower() == ".ply" and record["uv_map_removed"] and any(ob.data.uv_layers for ob in objs):
+        # PLY holds one mesh: UVs for some vertices means (0, 0) for the others.
+        for name in record["uv_map_removed"]:
+            made_up[name] = len(failed_faces[name])
+
+    per_object = {ob.name: mesh_metrics(ob, failed_faces.get(ob.name, ())) for ob in objs}
     record["per_object"] = per_object
-    tot_tris = sum(m["triangles"] for m in per_object.values()) or 1
+    tot_tris = sum(m["triangles"] for m in per_object.values())
     for key in ("angle", "area", "l2_stretch"):
         vals = [(m.get(key), m["triangles"]) for m in per_object.values() if m.get(key) is not None]
-        record[key] = sum(v * w for v, w in vals) / tot_tris if vals else None
+        record[key] = sum(v * w for v, w in vals) / tot_tris if vals and tot_tris else None
     record["flipped"] = sum(m["flipped"] for m in per_object.values())
     record["finite"] = all(m["finite"] for m in per_object.values())
     record["faces"] = sum(m["faces"] for m in per_object.values())
-    write_output(out, objs)
-    if args.layout:
-        write_layout(Path(args.layout), objs)
-        record["layout"] = args.layout
+    record["unwrapped_faces"] = sum(m["unwrapped_faces"] for m in per_object.values())
+
+    if made_up and not args.allow_partial:
+        record["written"] = False
+        record["not_written_because"] = (
+            "{} not unwrapped and without old UVs to keep; --allow-partial writes them at (0, 0)".format(
+                ", ".join('{} faces of "{}"'.format(n, o) for o, n in sorted(made_up.items()))))
+    else:
+        write_output(out, objs)
+        record["written"] = True
+        record["faces_at_zero_uv"] = made_up
+        if args.layout:
+            write_layout(Path(args.layout), objs)
+            record["layout"] = args.layout
     record["seconds"] = time.perf_counter() - t0
+    record["failure"] = failure(record, args.allow_partial)
     if args.metrics:
-        Path(args.metrics).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.metrics).write_text(json.dumps(json_safe(record), indent=2) + "\n")
+        write_metrics(args.metrics, record)
     return record
+
+
+def failure(record, allow_partial):
+    """Why this file's result is a failure (the exit status), or None."""
+    if "error" in record:
+        return record["error"]
+    parts = []
+    if not record.get("finite", False):
+        parts.append("some UVs are not finite")
+    failed = record.get("failed_islands") or []
+    if failed and (not record.get("islands") or not allow_partial):
+        first = failed[0]
+        what = "{} island{} failed ({} faces); first: {} faces of \"{}\": {}".format(
+            len(failed), "" if len(failed) == 1 else "s", sum(f["faces"] for f in failed),
+            first["faces"], first["object"], first["error"])
+        if any("auto_cut" in (f["error"] or "") for f in failed):
+            what += " (this script's options: --auto-cut, --seams FILE, --seams-from-uv)"
+        if not record.get("islands"):
+            what = "nothing unwrapped: " + what
+        else:
+            what += "; --allow-partial accepts the rest"
+        parts.append(what)
+    if record.get("written") is False:
+        parts.append("{} not written: {}".format(record["output"], record["not_written_because"]))
+    return "; ".join(parts) or None
+
+
+def write_metrics(path, data):
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(json_safe(data), indent=2) + "\n")
 
 
 def json_safe(obj):
@@ -401,7 +576,7 @@ def json_safe(obj):
     return obj
 
 
-def print_table(records):
+def print_table(records, stream):
     cols = ("input", "faces", "islands", "failed", "angle", "area", "l2_stretch", "flipped", "seconds")
     rows = []
     for r in records:
@@ -413,13 +588,22 @@ def print_table(records):
                      fmt(r["angle"]), fmt(r["area"]), fmt(r["l2_stretch"]), fmt(r["flipped"]),
                      "{:.2f}".format(r["unwrap_seconds"])))
     widths = [max(len(c), *(len(row[i]) for row in rows)) for i, c in enumerate(cols)]
-    print("  ".join(c.ljust(w) for c, w in zip(cols, widths)))
+    print("  ".join(c.ljust(w) for c, w in zip(cols, widths)), file=stream)
     for row in rows:
-        print("  ".join(v.ljust(w) for v, w in zip(row, widths)))
+        print("  ".join(v.ljust(w) for v, w in zip(row, widths)), file=stream)
     for r in records:
+        name = Path(r["input"]).name
         for f in r.get("failed_islands", []):
-            print("  {}: kept old UVs of {} faces on {}: {}".format(
-                Path(r["input"]).name, f["faces"], f["object"], f["error"]))
+            if f.get("old_uvs_kept", True):
+                what = "kept old UVs of {} faces".format(f["faces"])
+            elif f["object"] in r.get("uv_map_removed", ()):
+                what = "did not unwrap {} faces (no UV map written)".format(f["faces"])
+            else:
+                what = "did not unwrap {} faces (no old UVs; {} at (0, 0))".format(
+                    f["faces"], "written" if r.get("written") else "not written")
+            print("  {}: {} on {}: {}".format(name, what, f["object"], f["error"]), file=stream)
+        if r.get("written") is False:
+            print("  {}: {} not written: {}".format(name, r["output"], r["not_written_because"]), file=stream)
 
 
 def worker_command(inp, out, args, passthrough):
@@ -433,8 +617,31 @@ def worker_command(inp, out, args, passthrough):
     return base + [str(inp), str(out), "--json"] + passthrough
 
 
+def worker_record(path, proc):
+    """The record a worker printed, or a readable one-line error when it printed none."""
+    try:
+        recs = json.loads(proc.stdout)
+        if isinstance(recs, list) and len(recs) == 1 and isinstance(recs[0], dict):
+            return recs[0]
+    except ValueError:
+        pass
+    lines = [l.strip() for l in (proc.stderr or "").splitlines() if l.strip()]
+    prefix = "unwrap.py: {}: ".format(path)
+    last = lines[-1] if lines else ""
+    if last.startswith(prefix):
+        last = last[len(prefix):]
+    if proc.returncode < 0:
+        why = "the worker was killed by signal {}".format(-proc.returncode)
+    else:
+        why = "the worker exited with status {} and no result".format(proc.returncode)
+    return dict(input=str(path), error="{}{}".format(why, ": " + last if last else ""))
+
+
 def run_folder(inp, out, args, argv):
     files = sorted(p for p in inp.iterdir() if p.suffix.lower() in MESH_EXTS and p.is_file())
+    if not files:
+        raise BatchError("no mesh files ({}) in this folder".format(", ".join(MESH_EXTS)))
+    check_output(out, folder=True)
     out.mkdir(parents=True, exist_ok=True)
     # Per-file options only; folder-level outputs (--metrics, --layout) are written here.
     passthrough, skip = [], False
@@ -454,37 +661,58 @@ def run_folder(inp, out, args, argv):
     def one(path):
         target = out / (path.stem + ".obj" if path.suffix.lower() != ".blend" else path.stem + ".blend")
         proc = subprocess.run(worker_command(path, target, args, passthrough), capture_output=True, text=True)
-        lines = [l for l in proc.stdout.splitlines() if l.startswith("[{")]
-        if proc.returncode != 0 or not lines:
-            tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["exit {}".format(proc.returncode)]
-            return dict(input=str(path), error=tail[0])
-        return json.loads(lines[-1])[0]
+        # The worker's own verdict comes with its record (it had the same --allow-partial).
+        return worker_record(path, proc)
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         return list(pool.map(one, files))
 
 
+def claim_stdout():
+    """From here on fd 1 is stderr; returns a stream on the real stdout for the result alone.
+
+    Blender's C code (operator reports, the importers' and exporters' lines) writes to fd 1, so
+    replacing ``sys.stdout`` would not be enough. Whatever was still buffered for fd 1 is flushed
+    after the switch, so it lands on stderr too.
+    """
+    real = os.dup(1)
+    os.dup2(2, 1)
+    sys.stdout.flush()
+    return os.fdopen(real, "w", encoding="utf-8")
+
+
 def main(argv=None):
     argv = script_args(sys.argv if argv is None else argv)
     args = parse_args(argv)
+    result_out = claim_stdout()
     inp = Path(args.input) if args.input != "@suzanne" else "@suzanne"
     out = Path(args.output)
-    if inp != "@suzanne" and inp.is_dir():
-        records = run_folder(inp, out, args, argv)
-        if args.metrics:
-            Path(args.metrics).write_text(json.dumps(json_safe(records), indent=2) + "\n")
-    else:
-        try:
+    folder = inp != "@suzanne" and inp.is_dir()
+    try:
+        if folder:
+            records = run_folder(inp, out, args, argv)
+        else:
             records = [run_one(inp, out, args)]
-        except Exception as ex:  # reported as a row; the exit code says it failed
-            if not args.json:
-                raise
-            records = [dict(input=str(inp), error="{}: {}".format(type(ex).__name__, ex))]
+    except BatchError as ex:
+        records = [dict(input=str(inp), output=str(out), error=str(ex))]
+    except ImportError as ex:
+        if getattr(ex, "name", None) not in ("bpy", "arappp"):
+            raise
+        records = [dict(input=str(inp), output=str(out), error="cannot import {} ({}): run this inside Blender "
+                        "or with the bpy module, and install arappp (make develop)".format(ex.name, ex))]
+    for r in records:
+        r.setdefault("failure", failure(r, args.allow_partial))
+    if folder and args.metrics:
+        write_metrics(args.metrics, records)
     if args.json:
-        print(json.dumps(json_safe(records), allow_nan=False))
-    else:
-        print_table(records)
-    bad = [r for r in records if "error" in r or not r.get("finite", False)]
+        result_out.write(json.dumps(json_safe(records), allow_nan=False) + "\n")
+    elif folder or "error" not in records[0]:
+        print_table(records, result_out)
+    result_out.flush()
+    bad = [r for r in records if r["failure"]]
+    for r in bad:
+        print("unwrap.py: {}: {}".format(r["input"], r["failure"]), file=sys.stderr)
+    sys.stderr.flush()
     return 1 if bad else 0
 
 
