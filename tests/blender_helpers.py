@@ -178,3 +178,34 @@ def uv_island_count(ob, faces=None):
             else:
                 key_owner[key] = p.index
     return len({find(f) for f in faces})
+
+
+def cube_with_uv_islands(name="UVCube", cuts=2):
+    """A closed, subdivided cube whose seams live only in its UVs: Blender's own Unwrap with seams
+    on the cube's 12 edges makes 6 islands, then the seams are cleared.
+
+    Returns (object, seam edge count before clearing). The UV map is then split exactly along
+    those edges, so Seams from Islands must find them all and nothing else.
+    """
+    import bpy
+    if bpy.context.object is not None and bpy.context.object.mode != 'OBJECT':
+        bpy.ops.object.mode_set(mode='OBJECT')
+    bpy.ops.mesh.primitive_cube_add()
+    ob = bpy.context.object
+    ob.name = name
+    enter_edit([ob])
+    bpy.ops.mesh.subdivide(number_cuts=cuts)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    me = ob.data
+
+    def on_cube_edge(v):
+        return sum(abs(abs(c) - 1.0) < 1e-6 for c in v.co) >= 2
+    for e in me.edges:
+        e.use_seam = all(on_cube_edge(me.vertices[i]) for i in e.vertices)
+    seams = sum(e.use_seam for e in me.edges)
+    enter_edit([ob])
+    bpy.ops.uv.unwrap(method='ANGLE_BASED', margin=0.02)
+    bpy.ops.object.mode_set(mode='OBJECT')
+    for e in me.edges:
+        e.use_seam = False
+    return ob, seams

@@ -2,9 +2,11 @@
 
 import json
 import math
+import os
 import struct
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -25,7 +27,8 @@ def batch(tmp_path, *args, check=True):
 
 
 def json_records(proc):
-    return json.loads([l for l in proc.stdout.splitlines() if l.startswith("[{")][-1])
+    # Strict: with --json, stdout is the one JSON document and nothing else.
+    return json.loads(proc.stdout)
 
 
 def obj_uvs(path):
@@ -113,7 +116,9 @@ def test_closed_mesh_without_seams_reports_island(tmp_path):
     off = SHARED_MESHES / "blob-closed.off"
     if not off.exists():
         pytest.skip("shared mesh {} not found".format(off))
-    rec = json_records(batch(tmp_path, off, tmp_path / "b.obj", "--json"))[0]
+    proc = batch(tmp_path, off, tmp_path / "b.obj", "--json", check=False)
+    assert proc.returncode == 1, "nothing was unwrapped: that is a failure"
+    rec = json_records(proc)[0]
     assert rec["islands"] == 0
     assert rec["failed_islands"][0]["faces"] == 276
     assert "disk" in rec["failed_islands"][0]["error"]
@@ -134,3 +139,214 @@ def test_folder_with_worker_pool(tmp_path):
         assert "error" not in r, r
         assert r["finite"] and r["failed_islands"] == []
     assert sorted(p.name for p in out.iterdir()) == ["nefertiti.obj", "pig.obj"]
+
+
+# ---- exit status, stdout and errors --------------------------------------------------------------
+
+CUBE_V = [(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1), (-1, -1, 1), (1, -1, 1), (1, 1, 1), (-1, 1, 1)]
+CUBE_F = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
+# An open strip of two quads beside the cube: an island that always unwraps.
+STRIP_V = [(3, 0, 0), (4, 0, 0), (4, 1, 0), (3, 1, 0), (5, 0, 0), (5, 1, 0)]
+STRIP_F = [(8, 9, 10, 11), (9, 12, 13, 10)]
+
+
+def write_obj_uv(path, verts, faces, uvs):
+    """An OBJ with one UV per face corner (``uvs[f][k]``), so each face's old UVs are recognisable."""
+    with open(path, "w") as fh:
+        for v in verts:
+            fh.write("v {} {} {}\n".format(*v))
+        k = 0
+        lines = []
+        for f, fuv in zip(faces, uvs):
+            ids = []
+            for vi, uv in zip(f, fuv):
+                fh.write("vt {:.6f} {:.6f}\n".format(*uv))
+                k += 1
+                ids.append("{}/{}".format(vi + 1, k))
+            lines.append("f " + " ".join(ids) + "\n")
+        fh.writelines(lines)
+
+
+def obj_face_uvs(path):
+    """[[(u, v) per corner] per face] of an OBJ, faces in file order."""
+    vt, out = [], []
+    for line in Path(path).read_text().splitlines():
+        t = line.split()
+        if t and t[0] == "vt":
+            vt.append((round(float(t[1]), 5), round(float(t[2]), 5)))
+        elif t and t[0] == "f":
+            out.append([vt[int(c.split("/")[1]) - 1] if len(c.split("/")) > 1 and c.split("/")[1] else None
+                        for c in t[1:]])
+    return out
+
+
+def last_line(text):
+    lines = [l for l in text.splitlines() if l.strip()]
+    return lines[-1] if lines else ""
+
+
+def test_closed_cube_without_auto_cut_fails_and_writes_no_made_up_uvs(tmp_path):
+    obj = tmp_path / "cube.obj"
+    write_obj(obj, CUBE_V, CUBE_F)
+    out = tmp_path / "cube_uv.obj"
+    proc = batch(tmp_path, obj, out, check=False)
+    assert proc.returncode == 1, proc.stdout + proc.stderr[-2000:]
+    line = last_line(proc.stderr)
+    assert line.startswith("unwrap.py: {}: nothing unwrapped".format(obj)) and "not a disk" in line, line
+    assert "--auto-cut" in line
+    # The cube had no UV map: OUT has none either, rather than every corner at (0, 0).
+    text = out.read_text()
+    assert not [l for l in text.splitlines() if l.startswith("vt ")], text[:500]
+    assert "did not unwrap 6 faces (no UV map written)" in proc.stdout
+    # Accepting partial results does not accept an empty one.
+    assert batch(tmp_path, obj, out, "--allow-partial", check=False).returncode == 1
+    rec = json_records(batch(tmp_path, obj, out, "--auto-cut", "--json"))[0]
+    assert rec["failure"] is None and rec["failed_islands"] == [] and rec["flipped"] == 0
+
+
+def test_failed_island_keeps_old_uvs_and_fails_unless_partial_allowed(tmp_path):
+    verts, faces = CUBE_V + STRIP_V, CUBE_F + STRIP_F
+    old = [[(0.1 * (i + 1) + 0.01 * k, 0.5 + 0.02 * k) for k in range(4)] for i in range(len(faces))]
+    obj = tmp_path / "cube_and_strip.obj"
+    write_obj_uv(obj, verts, faces, old)
+    out = tmp_path / "out.obj"
+    proc = batch(tmp_path, obj, out, "--json", check=False)
+    assert proc.returncode == 1
+    rec = json_records(proc)[0]
+    assert rec["islands"] == 1 and [f["faces"] for f in rec["failed_islands"]] == [6]
+    assert rec["failed_islands"][0]["old_uvs_kept"] is True and rec["written"] is True
+    assert "--allow-partial" in rec["failure"] and rec["failure"] in proc.stderr
+    got = obj_face_uvs(out)
+    assert got[:6] == [[(round(u, 5), round(v, 5)) for u, v in f] for f in old[:6]], "the cube's old UVs"
+    assert got[6:] != [[(round(u, 5), round(v, 5)) for u, v in f] for f in old[6:]], "the strip was unwrapped"
+    # Metrics describe the unwrapped strip only (a flat strip: no distortion), not the cube's old UVs.
+    assert rec["unwrapped_faces"] == 2 and rec["angle"] < 1e-6 and rec["area"] < 1e-6
+    proc = batch(tmp_path, obj, out, "--allow-partial", "--json")
+    assert json_records(proc)[0]["failure"] is None
+
+
+def test_partial_result_on_a_mesh_without_uvs_is_written_only_when_allowed(tmp_path):
+    obj = tmp_path / "cube_and_strip.obj"
+    write_obj(obj, CUBE_V + STRIP_V, CUBE_F + STRIP_F)
+    out = tmp_path / "out.obj"
+    proc = batch(tmp_path, obj, out, "--json", check=False)
+    assert proc.returncode == 1
+    rec = json_records(proc)[0]
+    assert rec["written"] is False and not out.exists()
+    assert "not unwrapped and without old UVs" in rec["failure"] and "(0, 0)" in rec["failure"]
+    proc = batch(tmp_path, obj, out, "--allow-partial")
+    assert "did not unwrap 6 faces (no old UVs; written at (0, 0))" in proc.stdout
+    assert len(obj_face_uvs(out)) == 8
+
+
+def test_json_stdout_is_exactly_one_document(tmp_path):
+    obj = tmp_path / "strip.obj"
+    write_obj(obj, [(v[0] - 3, v[1], v[2]) for v in STRIP_V], [tuple(i - 8 for i in f) for f in STRIP_F])
+    proc = batch(tmp_path, obj, tmp_path / "strip.glb", "--json")
+    recs = json.loads(proc.stdout)
+    assert len(recs) == 1 and recs[0]["failure"] is None and recs[0]["islands"] == 1
+    # Blender's own lines were moved to stderr, not lost.
+    assert "OBJ import of" in proc.stderr
+
+
+def _png_bytes():
+    return b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 4
+
+
+@pytest.mark.parametrize("name,content,reason", [
+    ("missing.obj", None, "no such file"),
+    ("picture.off", _png_bytes(), "not an OFF file"),
+    ("truncated.off", b"OFF\n100 10 0\n0 0 0\n", "malformed OFF file"),
+    ("empty.obj", b"", "empty file"),
+    ("noise.glb", bytes(range(256)) * 8, "Bad glTF"),
+    ("noise.ply", bytes(range(256)) * 8, "PLY"),
+    ("noise.blend", bytes(range(256)) * 8, "not supported"),
+    ("text.obj", b"hello\nworld\n", "no mesh with faces"),
+    ("mesh.xyz", b"1 2 3\n", "unsupported input format"),
+], ids=lambda x: x if isinstance(x, str) and "." in x else None)
+def test_bad_input_is_one_line_naming_the_file(tmp_path, name, content, reason):
+    path = tmp_path / name
+    if content is not None:
+        path.write_bytes(content)
+    for extra in ((), ("--json",)):
+        proc = batch(tmp_path, path, tmp_path / "out.obj", *extra, check=False)
+        assert proc.returncode == 1, proc.stderr[-2000:]
+        assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
+        line = last_line(proc.stderr)
+        assert line.startswith("unwrap.py: {}: ".format(path)) and reason in line, line
+        if extra:
+            rec = json.loads(proc.stdout)[0]
+            assert reason in rec["error"] and rec["failure"] == rec["error"]
+        else:
+            assert proc.stdout == ""
+    assert not (tmp_path / "out.obj").exists()
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root reads any file")
+def test_unreadable_input_is_one_line(tmp_path):
+    path = tmp_path / "locked.obj"
+    write_obj(path, CUBE_V, CUBE_F)
+    path.chmod(0)
+    proc = batch(tmp_path, path, tmp_path / "out.obj", check=False)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    line = last_line(proc.stderr)
+    assert line.startswith("unwrap.py: {}: cannot read it".format(path)), line
+
+
+def test_folder_mode_fails_on_a_failed_file_and_reports_readable_errors(tmp_path):
+    src = tmp_path / "in"
+    src.mkdir()
+    write_obj(src / "cube.obj", CUBE_V, CUBE_F)
+    write_obj(src / "strip.obj", [(v[0] - 3, v[1], v[2]) for v in STRIP_V], [tuple(i - 8 for i in f) for f in STRIP_F])
+    proc = batch(tmp_path, src, tmp_path / "out", "--json", check=False)
+    assert proc.returncode == 1, "every island of cube.obj failed"
+    recs = {Path(r["input"]).name: r for r in json.loads(proc.stdout)}
+    assert recs["strip.obj"]["failure"] is None
+    assert recs["cube.obj"]["failure"].startswith("nothing unwrapped") and "not a disk" in recs["cube.obj"]["failure"]
+    assert "unwrap.py: {}: nothing unwrapped".format(src / "cube.obj") in proc.stderr
+    (src / "picture.off").write_bytes(_png_bytes())
+    proc = batch(tmp_path, src, tmp_path / "out", check=False)
+    assert proc.returncode == 1
+    row = [l for l in proc.stdout.splitlines() if l.startswith("picture.off")]
+    assert len(row) == 1 and row[0].split("error: ", 1)[1].strip() == "not an OFF file (no OFF header)", proc.stdout
+    assert "{" not in proc.stdout and "Traceback" not in proc.stderr
+
+
+# ---- seams from the UV map -------------------------------------------------------------------
+
+def test_seams_from_uv_recovers_the_islands_of_a_generated_cube(tmp_path):
+    obj = tmp_path / "uvcube.obj"
+    made, _ = run_in_blender("""
+import bpy
+from blender_helpers import *
+for o in list(bpy.data.objects):
+    bpy.data.objects.remove(o)
+ob, seams = cube_with_uv_islands()
+bpy.ops.wm.obj_export(filepath={!r}, export_uv=True, export_materials=False, forward_axis='Y', up_axis='Z')
+emit(dict(seams=seams, islands=uv_island_count(ob), left=sum(e.use_seam for e in ob.data.edges)))
+""".format(str(obj)), tmp_path / "mk")
+    assert made == dict(seams=36, islands=6, left=0)
+    proc = batch(tmp_path, obj, tmp_path / "plain.obj", "--json", check=False)
+    assert proc.returncode == 1 and "not a disk" in json_records(proc)[0]["failure"]
+    rec = json_records(batch(tmp_path, obj, tmp_path / "seamed.obj", "--seams-from-uv", "--json"))[0]
+    assert rec["seams_from_uv"] is True and rec["seams_marked"] == 36
+    assert rec["islands"] == 6 and rec["failed_islands"] == [] and rec["flipped"] == 0 and rec["finite"]
+
+
+def test_seams_from_uv_without_a_uv_map_is_an_error(tmp_path):
+    obj = tmp_path / "cube.obj"
+    write_obj(obj, CUBE_V, CUBE_F)
+    proc = batch(tmp_path, obj, tmp_path / "out.obj", "--seams-from-uv", check=False)
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    line = last_line(proc.stderr)
+    assert line.startswith("unwrap.py: {}: ".format(obj)) and "no UV map to take seams from" in line, line
+
+
+def test_seams_from_uv_on_spot_keeps_its_13_islands(tmp_path, shared_meshes):
+    spot = shared_meshes / "real" / "spot.obj"
+    if not spot.is_file():
+        pytest.skip("shared mesh {} not found".format(spot))
+    rec = json_records(batch(tmp_path, spot, tmp_path / "spot_uv.obj", "--seams-from-uv", "--json"))[0]
+    assert rec["seams_marked"] == 288
+    assert rec["islands"] == 13 and rec["failed_islands"] == []
+    assert rec["flipped"] == 0 and rec["finite"]
