@@ -399,6 +399,15 @@ def mesh_metrics(ob, skip_faces=()):
 
 
 def write_output(out, objs):
+    try:
+        _write_output(out, objs)
+    except RuntimeError as ex:  # how a Blender exporter reports a file it cannot write
+        raise BatchError("cannot write {}: {}".format(out, blender_error(ex))) from None
+    except OSError as ex:
+        raise BatchError("cannot write {}: {}".format(out, ex.strerror or ex)) from None
+
+
+def _write_output(out, objs):
     import bpy
     out.parent.mkdir(parents=True, exist_ok=True)
     ext = out.suffix.lower()
