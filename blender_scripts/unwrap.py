@@ -534,9 +534,13 @@ def run_one(inp, out, args):
         write_output(out, objs)
         record["written"] = True
         record["faces_at_zero_uv"] = made_up
-        if args.layout:
-            write_layout(Path(args.layout), objs)
+        drawn = [ob for ob in objs if ob.data.uv_layers.active is not None]
+        if args.layout and drawn:
+            write_layout(Path(args.layout), drawn)
             record["layout"] = args.layout
+        elif args.layout:
+            record["layout"] = None
+            record["layout_not_written_because"] = "no UVs to draw"
     record["seconds"] = time.perf_counter() - t0
     record["failure"] = failure(record, args.allow_partial)
     if args.metrics:
@@ -613,6 +617,8 @@ def print_table(records, stream):
             print("  {}: {} on {}: {}".format(name, what, f["object"], f["error"]), file=stream)
         if r.get("written") is False:
             print("  {}: {} not written: {}".format(name, r["output"], r["not_written_because"]), file=stream)
+        if r.get("layout_not_written_because"):
+            print("  {}: layout not written: {}".format(name, r["layout_not_written_because"]), file=stream)
 
 
 def worker_command(inp, out, args, passthrough):
@@ -711,8 +717,9 @@ def main(argv=None):
                         "or with the bpy module, and install arappp (make develop)".format(ex.name, ex))]
     for r in records:
         r.setdefault("failure", failure(r, args.allow_partial))
-    if folder and args.metrics:
-        write_metrics(args.metrics, records)
+    if args.metrics and (folder or "error" in records[0]):
+        # A file that could not be read still gets its metrics file, saying why it has no figures.
+        write_metrics(args.metrics, records if folder else records[0])
     if args.json:
         result_out.write(json.dumps(json_safe(records), allow_nan=False) + "\n")
     elif folder or "error" not in records[0]:

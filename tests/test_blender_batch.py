@@ -189,8 +189,10 @@ def test_closed_cube_without_auto_cut_fails_and_writes_no_made_up_uvs(tmp_path):
     obj = tmp_path / "cube.obj"
     write_obj(obj, CUBE_V, CUBE_F)
     out = tmp_path / "cube_uv.obj"
-    proc = batch(tmp_path, obj, out, check=False)
+    proc = batch(tmp_path, obj, out, "--layout", tmp_path / "layout.png", check=False)
     assert proc.returncode == 1, proc.stdout + proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr and not (tmp_path / "layout.png").exists()
+    assert "layout not written: no UVs to draw" in proc.stdout
     line = last_line(proc.stderr)
     assert line.startswith("unwrap.py: {}: nothing unwrapped".format(obj)) and "not a disk" in line, line
     assert "--auto-cut" in line
