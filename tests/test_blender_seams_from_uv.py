@@ -69,3 +69,17 @@ emit(dict(error=error, uv_maps=len(ob.data.uv_layers), seams=sum(e.use_seam for 
     assert "nothing was changed" in res["error"]
     assert res["uv_maps"] == 0 and res["seams"] == 0 and res["summary"] is None
 
+
+
+def test_option_covers_every_object_in_edit_mode(tmp_path):
+    res, _ = run_in_blender(PRELUDE + """
+a, _ = cube_with_uv_islands("A")
+b, _ = cube_with_uv_islands("B")
+b.location.x = 5
+enter_edit([a, b])
+status = sorted(bpy.ops.uv.arappp_unwrap(seams_from_uv=True))
+bpy.ops.object.mode_set(mode='OBJECT')
+emit(dict(status=status, seams=[sum(e.use_seam for e in o.data.edges) for o in (a, b)],
+          islands=ops_mod.last_summary["islands"], failed=ops_mod.last_summary["failed"]))
+""", tmp_path)
+    assert res == dict(status=["FINISHED"], seams=[36, 36], islands=12, failed=[])
