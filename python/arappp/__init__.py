@@ -28,10 +28,13 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _arappp
-from ._arappp import LARGE_ISLAND_FACES, MeshError, __version__
+from ._arappp import DEFAULT_CHART_AREA_BOUND, DEFAULT_CHART_L2_BOUND, LARGE_ISLAND_FACES, MeshError, __version__
 
 __all__ = [
     "LARGE_ISLAND_FACES",
+    "Charts",
+    "DEFAULT_CHART_AREA_BOUND",
+    "DEFAULT_CHART_L2_BOUND",
     "Distortion",
     "Island",
     "IslandOverlap",
@@ -57,6 +60,7 @@ InitialMap = Literal["auto", "shape_preserving", "shape_preserving_symmetric", "
 Holes = Literal["virtual_nodes", "lscm_init"]
 OnIslandError = Literal["raise", "keep"]
 
+
 class Metrics(TypedDict):
     """Distortion of a UV map against its surface (paper §3.2)."""
 
@@ -79,6 +83,21 @@ class Distortion(Metrics):
     """UV islands of the map (faces joined across edges whose UVs agree on both sides)."""
     overlapping_islands: int
     """Islands whose UV boundary crosses itself: two places of the surface share texels."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Charts:
+    """How ``unwrap(auto_seams=True)`` cut the mesh: one island of the result per chart."""
+
+    face_chart: np.ndarray
+    """(F,) chart of every face: its index in ``Unwrap.islands``."""
+    seams: np.ndarray
+    """(K, 2) vertex-id pairs: the seams the charts add (chart borders and the automatic cut of
+    any closed chart), not repeating the user's."""
+    seam_length: float
+    """Total 3D length of ``seams``."""
+    over_bound: int
+    """Charts that miss the bound: only charts the core refused for their topology, which no seam mends."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -173,6 +192,8 @@ class Unwrap:
     """Per-iteration record of the largest island."""
     islands: list[Island]
     timings: Timings
+    charts: Charts | None = None
+    """With ``auto_seams=True``: the chart of every face and the seams added; ``None`` otherwise."""
 
     @property
     def ok(self) -> bool:
@@ -335,6 +356,9 @@ def unwrap(
     fixed_vertex: int | None = None,
     max_restarts: int = 2,
     on_island_error: OnIslandError = "raise",
+    auto_seams: bool = False,
+    chart_l2_bound: float = DEFAULT_CHART_L2_BOUND,
+    chart_area_bound: float | None = DEFAULT_CHART_AREA_BOUND,
 ) -> Unwrap:
     """Unwraps a triangle mesh with ARAP++.
 
@@ -381,6 +405,12 @@ def unwrap(
         on_island_error: ``"raise"`` raises MeshError if any island failed;
             ``"keep"`` returns the result, failed islands at UV 0 and listed
             in ``result.failed_islands`` with their error.
+        auto_seams: cut every island into charts whose maps each have L²
+            stretch at most ``chart_l2_bound`` (and §3.2 area distortion at
+            most ``chart_area_bound``, unless ``None``), no flipped face, no
+            mirroring and no overlap (a chart's UV boundary never crosses
+            itself). Closed islands need no ``auto_cut``. Each chart is one
+            island of the result; ``result.charts`` holds the seams added.
 
     Returns:
         An :class:`Unwrap` with ``uv`` (F, 3, 2), ``metrics``, ``history``,
@@ -400,12 +430,7 @@ def unwrap(
     f = _indices(faces, "faces", 3)
     s = _indices(seams if seams is not None else np.zeros((0, 2), np.uint32), "seams", 2)
     pin_ids, pin_uv = _pins(pins)
-    native = _arappp.unwrap(
-        v,
-        f,
-        s,
-        pin_ids,
-        pin_uv,
+    common = dict(
         weights=weights,
         fitting=fitting,
         global_system=global_system,
@@ -416,10 +441,28 @@ def unwrap(
         stretch_theta=None if stretch_theta is None else float(stretch_theta),
         fixed_vertex=None if fixed_vertex is None else int(fixed_vertex),
         max_restarts=int(max_restarts),
-        auto_cut=bool(auto_cut),
         no_flip=bool(no_flip),
     )
-    return _check_island_errors(_result(native), on_island_error)
+    if not auto_seams:
+        native = _arappp.unwrap(v, f, s, pin_ids, pin_uv, auto_cut=bool(auto_cut), **common)
+        return _check_island_errors(_result(native), on_island_error)
+    native = _arappp.unwrap_charts(
+        v,
+        f,
+        s,
+        pin_ids,
+        pin_uv,
+        chart_l2=float(chart_l2_bound),
+        chart_area=None if chart_area_bound is None else float(chart_area_bound),
+        **common,
+    )
+    charts = Charts(
+        face_chart=native["face_chart"],
+        seams=native["chart_seams"],
+        seam_length=float(native["seam_length"]),
+        over_bound=int(native["charts_over_bound"]),
+    )
+    return _check_island_errors(dataclasses.replace(_result(native), charts=charts), on_island_error)
 
 
 def lscm(

@@ -11,6 +11,8 @@ import numpy.typing as npt
 
 __version__: str
 LARGE_ISLAND_FACES: int
+DEFAULT_CHART_L2_BOUND: float
+DEFAULT_CHART_AREA_BOUND: float
 
 class MeshError(ValueError):
     """The mesh or the options cannot be used as given.
@@ -45,6 +47,27 @@ def unwrap(
     max_restarts: int,
     auto_cut: bool,
     no_flip: bool,
+) -> dict[str, Any]: ...
+def unwrap_charts(
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
+    seams: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
+    pin_ids: npt.NDArray[np.int64],
+    pin_uv: npt.NDArray[np.float64],
+    *,
+    weights: str,
+    fitting: str,
+    global_system: str,
+    initial_map: str,
+    holes: str,
+    max_iterations: int,
+    tolerance: float,
+    stretch_theta: float | None,
+    fixed_vertex: int | None,
+    max_restarts: int,
+    no_flip: bool,
+    chart_l2: float,
+    chart_area: float | None,
 ) -> dict[str, Any]: ...
 def distortion(
     vertices: npt.NDArray[np.float64],

@@ -32,7 +32,7 @@ use std::time::Instant;
 pub struct ChartBound {
     /// Largest L²(S) stretch (Sander et al. 2001, normalised so 1 is ideal).
     pub l2_stretch: f64,
-    /// Largest §3.2 area distortion of a chart on its own, if any.
+    /// Largest §3.2 area distortion of a chart on its own; `None` for no bound.
     pub area: Option<f64>,
     /// Rounds of pairwise merging after the splits (0: none).
     pub merge_rounds: usize,
@@ -41,9 +41,16 @@ pub struct ChartBound {
 /// The L² bound artists get by default: 10 % RMS stretch.
 pub const DEFAULT_L2_BOUND: f64 = 1.1;
 
+/// The per-chart §3.2 area distortion bound by default. L² alone lets a
+/// chart keep limbs whose area shrinks where another grows, since it is an
+/// average; on the closed models of ../shared/meshes/real, 0.1 halves the
+/// whole map's area distortion of a genus-1 part (0.117 → 0.075) for six
+/// charts (docs/DESIGN.md, "Auto Seams").
+pub const DEFAULT_AREA_BOUND: f64 = 0.1;
+
 impl Default for ChartBound {
     fn default() -> Self {
-        ChartBound { l2_stretch: DEFAULT_L2_BOUND, area: None, merge_rounds: 4 }
+        ChartBound { l2_stretch: DEFAULT_L2_BOUND, area: Some(DEFAULT_AREA_BOUND), merge_rounds: 8 }
     }
 }
 
@@ -359,6 +366,9 @@ struct Search<'a> {
     uv: Vec<[[f64; 2]; 3]>,
     /// Final report per label, for charts that passed or can never pass.
     done: HashMap<u32, (IslandReport, bool)>,
+    /// Pairs of charts (labels) whose merge was tried and missed the bound:
+    /// the next round pairs each chart with its next-best neighbour instead.
+    refused: HashSet<(u32, u32)>,
     next_label: u32,
     timings: Timings,
 }
@@ -412,6 +422,21 @@ impl Search<'_> {
         Ok(())
     }
 
+    /// Neighbouring passing charts whose merge has not been tried.
+    fn untried_pairs(&self) -> usize {
+        let mut pairs = HashSet::new();
+        for (f, n) in self.neighbours.iter().enumerate() {
+            for g in n.iter().flatten() {
+                let (a, b) = (self.label[f], self.label[*g as usize]);
+                let passing = |l: u32| self.done.get(&l).is_some_and(|d| d.1);
+                if a < b && passing(a) && passing(b) && !self.refused.contains(&(a, b)) {
+                    pairs.insert((a, b));
+                }
+            }
+        }
+        pairs.len()
+    }
+
     /// One round of merging: each passing chart proposes the neighbour it
     /// shares the longest border with; proposals that pair two charts not
     /// already paired are solved together (one core call, in parallel), and a
@@ -431,7 +456,8 @@ impl Search<'_> {
             }
         }
         let passing = |l: &u32| self.done.get(l).is_some_and(|d| d.1);
-        let mut candidates: Vec<((u32, u32), f64)> = shared.into_iter().filter(|((a, b), _)| passing(a) && passing(b)).collect();
+        let mut candidates: Vec<((u32, u32), f64)> =
+            shared.into_iter().filter(|(pair, _)| passing(&pair.0) && passing(&pair.1) && !self.refused.contains(pair)).collect();
         // Longest border first; ties by label, so the pairing is reproducible.
         candidates.sort_by(|x, y| y.1.partial_cmp(&x.1).unwrap().then(x.0.cmp(&y.0)));
         let mut taken = HashSet::new();
@@ -481,6 +507,8 @@ impl Search<'_> {
                 self.done.remove(&b);
                 self.done.insert(a, (report, true));
                 merged += 1;
+            } else {
+                self.refused.insert((a, b));
             }
         }
         Ok(merged)
@@ -554,12 +582,13 @@ pub fn unwrap_charts(
         label: vec![0; faces.len()],
         uv: vec![[[0.0; 2]; 3]; faces.len()],
         done: HashMap::new(),
+        refused: HashSet::new(),
         next_label: 0,
         timings: Timings::default(),
     };
     search.split_until_bounded()?;
     for _ in 0..bound.merge_rounds {
-        if search.merge_round()? == 0 {
+        if search.merge_round()? == 0 && search.untried_pairs() == 0 {
             break;
         }
     }

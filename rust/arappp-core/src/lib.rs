@@ -49,4 +49,4 @@ pub use arap::{arap, Arap};
 pub use holes::{arappp_multi_boundary, HoleFilling};
 pub use unwrap::{unwrap, IslandReport, Pin, Unwrap};
 pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};
-pub use charts::{unwrap_charts, ChartBound, Charts};
+pub use charts::{unwrap_charts, ChartBound, Charts, DEFAULT_AREA_BOUND, DEFAULT_L2_BOUND};

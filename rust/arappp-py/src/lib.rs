@@ -368,6 +368,63 @@ fn unwrap<'py>(
     unwrap_dict(py, &result)
 }
 
+/// Native entry point behind `arappp.unwrap(auto_seams=True)`: the unwrap as
+/// charts that each meet the bound, plus the chart of every face and the
+/// seams the charts add.
+#[pyfunction]
+#[pyo3(signature = (vertices, faces, seams, pin_ids, pin_uv, *, weights, fitting, global_system, initial_map, holes,
+                    max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, no_flip, chart_l2, chart_area))]
+#[allow(clippy::too_many_arguments)]
+fn unwrap_charts<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: Indices<'py>,
+    seams: Indices<'py>,
+    pin_ids: PyReadonlyArray1<'py, i64>,
+    pin_uv: PyReadonlyArray2<'py, f64>,
+    weights: &str,
+    fitting: &str,
+    global_system: &str,
+    initial_map: &str,
+    holes: &str,
+    max_iterations: usize,
+    tolerance: f64,
+    stretch_theta: Option<f64>,
+    fixed_vertex: Option<u32>,
+    max_restarts: usize,
+    no_flip: bool,
+    chart_l2: f64,
+    chart_area: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let opts = options(
+        weights, fitting, global_system, initial_map, holes, max_iterations, tolerance, stretch_theta, fixed_vertex,
+        max_restarts, true, no_flip,
+    )
+    .map_err(|e| Failure::Core(e).into_pyerr(py))?;
+    let bound = core::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
+    let positions: &[[f64; 3]] = rows(&vertices, "vertices")?;
+    let faces = faces.rows::<3>("faces")?;
+    let seams = seams.rows::<2>("seams")?;
+    let pin_ids = pin_ids.as_slice().map_err(|e| input_error(py, format!("pin ids: {e}")))?;
+    let pin_uv: &[[f64; 2]] = rows(&pin_uv, "pin uv")?;
+    let charts = detached(py, || {
+        let v = positions.len();
+        let faces = faces_u32(&faces, v)?;
+        let seams = seams.to_u32(v, |seam, index| {
+            Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices"))
+        })?;
+        let pins = pins_vec(pin_ids, pin_uv)?;
+        Ok(core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound)?)
+    })?;
+    let d = unwrap_dict(py, &charts.unwrap)?;
+    d.set_item("face_chart", PyArray1::from_slice(py, &charts.face_chart))?;
+    let added = PyArray1::from_slice(py, charts.seams.as_flattened());
+    d.set_item("chart_seams", added.reshape([charts.seams.len(), 2])?)?;
+    d.set_item("seam_length", charts.seam_length)?;
+    d.set_item("charts_over_bound", charts.failed)?;
+    Ok(d)
+}
+
 /// A one-island result in the shape of [`unwrap_dict`], for the disk-only
 /// baselines (LSCM, ARAP) whose core functions return per-vertex UVs.
 fn disk_dict<'py>(
@@ -615,7 +672,10 @@ fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MeshError", m.py().get_type::<MeshError>())?;
     m.add("LARGE_ISLAND_FACES", core::options::LARGE_ISLAND_FACES)?;
+    m.add("DEFAULT_CHART_L2_BOUND", core::DEFAULT_L2_BOUND)?;
+    m.add("DEFAULT_CHART_AREA_BOUND", core::DEFAULT_AREA_BOUND)?;
     m.add_function(wrap_pyfunction!(unwrap, m)?)?;
+    m.add_function(wrap_pyfunction!(unwrap_charts, m)?)?;
     m.add_function(wrap_pyfunction!(distortion, m)?)?;
     m.add_function(wrap_pyfunction!(overlaps, m)?)?;
     m.add_function(wrap_pyfunction!(lscm, m)?)?;
