@@ -11,7 +11,6 @@ layout pictures to out/compare/.
 
 import argparse
 import json
-import math
 import sys
 import time
 import traceback
@@ -21,36 +20,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import compare_lib as cl  # noqa: E402
+from compare_report import HEADLINE, THETAS, WEIGHTS, build_report, by_method, valid  # noqa: E402
 
-THETAS = (-0.5, -0.2, 0.5, 1.0)
-WEIGHTS = ("mean_value", "cotan", "shape_preserving", "intrinsic", "uniform")
-# The methods a reader compares first; the rest are ARAP++ variants.
-HEADLINE = ("Blender ANGLE_BASED", "Blender CONFORMAL", "Blender MINIMUM_STRETCH", "xatlas",
-            "ARAP++ (operator)", "ARAP (Liu 2008)", "LSCM")
 LAYOUT_METHODS = HEADLINE + ("ARAP++ stretch θ=-0.2",)
-
-# The paper's numbers (ARAP++.md), where one of our meshes is the same model.
-PAPER_T1_NEFERTITI = {"uniform": (0.157, 0.213), "shape_preserving": (0.125, 0.173),
-                      "mean_value": (0.116, 0.167), "cotan": (0.118, 0.158), "intrinsic": (0.129, 0.195)}
-PAPER_T2_TRICERATOPS = {("ARAP", 1): (0.177, 0.164, 9.44), ("ARAP", 2): (0.147, 0.148, 14.01),
-                        ("ARAP", 3): (0.134, 0.141, 18.87), ("ARAP++", 1): (0.156, 0.158, 10.74),
-                        ("ARAP++", 2): (0.129, 0.147, 14.93), ("ARAP++", 3): (0.116, 0.138, 19.43)}
-PAPER_T3 = [  # Hand, Kitten, Camel, Elephant: angle, area, time
-    ("LSCM", (0.009, 0.991, 8.74), (0.044, 0.416, 3.79), (0.099, 0.731, 3.59), (0.063, 0.699, 12.67)),
-    ("LABF", (0.015, 0.659, 35.05), (0.026, 0.359, 16.70), (0.053, 0.703, 14.79), (0.047, 0.715, 45.90)),
-    ("BD-ARAP", (0.019, 0.269, 80.78), (0.039, 0.273, 68.78), (0.064, 0.254, 141.12), (0.065, 0.380, 239.23)),
-    ("ARAP++", (0.065, 0.107, 15.80), (0.102, 0.161, 10.14), (0.137, 0.227, 10.05), (0.166, 0.276, 25.25)),
-]
-# Table 4 as extracted from the paper's PDF (its columns are scrambled in ARAP++.md; regrouped as
-# angle/area/stretch triples, Mushroom first: our LSCM on mushroom.off gives 0.028/1.034/2.60, which
-# matches the first triple of the LSCM row, 0.026/1.034/2.604).
-PAPER_T4 = {
-    "mushroom": {"LSCM": (0.026, 1.034, 2.604), "LABF": (0.027, 1.033, 2.601),
-                 "BD-ARAP": (0.028, 1.031, 2.565), "ARAP++": (0.154, 0.807, 1.535)},
-    "lion": {"LSCM": (0.071, 1.241, 18.806), "LABF": (0.073, 1.246, 11.131),
-             "BD-ARAP": (0.166, 1.059, 3.282), "ARAP++": (0.285, 0.866, 2.883)},
-}
-
 
 def log(*a):
     print(*a, flush=True)
@@ -89,6 +61,14 @@ def fmt_row(r):
         r["angle"], r["area"], r["l2_stretch"], r["flipped"], r["seconds"], r.get("note", ""))
 
 
+def iteration_note(r):
+    """What the largest island's history says: its last record's iteration number, not the record count
+    (a filled-hole island, for one, keeps only its final record)."""
+    if not r.history:
+        return "no iteration record (the map returned is not an iterate of the solver)"
+    return "largest island: {} local/global iteration(s)".format(r.history[-1]["iteration"])
+
+
 def run_mesh(mesh):
     import arappp
     V, F = mesh.V, mesh.F
@@ -115,8 +95,7 @@ def run_mesh(mesh):
     def api(**opts):
         def go():
             r, sec = cl.run_arappp(V, F, seams, **opts)
-            its = len(r.history) - 1
-            return r.uv, sec, "{} iteration(s) in the history".format(its)
+            return r.uv, sec, iteration_note(r)
         return go
     record(rows, mesh, "ARAP++ (arappp.unwrap)", "ARAP++", api())
     record(rows, mesh, "ARAP++ no_flip=False (plain)", "ARAP++ variant", api(no_flip=False))
@@ -163,7 +142,7 @@ def paper_table1(meshes):
             r, sec = cl.run_arappp(mesh.V, mesh.F, mesh.seams, weights=w, max_iterations=3, tolerance=0.0,
                                    no_flip=False)
             m = cl.measure(mesh.V, mesh.F, r.uv)
-            m["iterations"] = len(r.history) - 1
+            m["iterations"] = r.history[-1]["iteration"] if r.history else 0
             res[w] = m
         out[mesh.name] = res
     return out
@@ -177,257 +156,14 @@ def paper_table2(meshes):
         for k in (1, 2, 3):
             r, uv, sec, _ = cl.run_baseline(arappp.arap, mesh.V, mesh.F, mesh.seams, max_iterations=k, tolerance=0.0)
             m = cl.measure(mesh.V, mesh.F, uv)
-            m["seconds"], m["iterations"] = sec, len(r.history) - 1
-            res[("ARAP", k)] = m
+            m["seconds"], m["iterations"] = sec, r.history[-1]["iteration"] if r.history else 0
+            res.setdefault("ARAP", {})[str(k)] = m
             r, sec = cl.run_arappp(mesh.V, mesh.F, mesh.seams, max_iterations=k, tolerance=0.0, no_flip=False)
             m = cl.measure(mesh.V, mesh.F, r.uv)
-            m["seconds"], m["iterations"] = sec, len(r.history) - 1
-            res[("ARAP++", k)] = m
+            m["seconds"], m["iterations"] = sec, r.history[-1]["iteration"] if r.history else 0
+            res.setdefault("ARAP++", {})[str(k)] = m
         out[mesh.name] = res
     return out
-
-
-# ---- report ----------------------------------------------------------------------------------------
-
-def f4(x):
-    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else "{:.4f}".format(x)
-
-
-def f3(x):
-    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else "{:.3f}".format(x)
-
-
-def fsec(x):
-    return "{:.3f}".format(x) if x < 10 else "{:.1f}".format(x)
-
-
-def mesh_table(mesh, rows):
-    lines = ["| method | angle | area | L2 stretch | flipped | time (s) | note |", "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        if "error" in r:
-            lines.append("| {} | - | - | - | - | - | {} |".format(r["method"], r["error"].replace("|", "/")))
-            continue
-        lines.append("| {} | {} | {} | {} | {} | {} | {} |".format(
-            r["method"], f4(r["angle"]), f4(r["area"]), f4(r["l2_stretch"]), r["flipped"], fsec(r["seconds"]),
-            r.get("note", "").replace("|", "/")))
-    return "\n".join(lines)
-
-
-def by_method(rows):
-    return {r["method"]: r for r in rows}
-
-
-def valid(r):
-    """No folds: xatlas's mirrored charts are reflections, not folds, so its chart-relative count is used."""
-    if r is None or "error" in r or not r.get("finite", False):
-        return False
-    if r["method"] == "xatlas":
-        return r["chart_flips"]["folds"] == 0
-    return r["flipped"] == 0
-
-
-def winners(rows, methods, key):
-    cand = [r for r in rows if r["method"] in methods and valid(r)]
-    if not cand:
-        return "-"
-    best = min(cand, key=lambda r: r[key])
-    return "{} ({:.4f})".format(best["method"], best[key])
-
-
-def summary_section(results):
-    lines = ["## Summary", ""]
-    lines.append("Winner per mesh among the headline methods ({}), counting only maps without folded "
-                 "faces (xatlas: folds within its charts; its mirrored charts are not folds). xatlas cuts "
-                 "the surface into many charts, so its figures are not those of one island: its low "
-                 "distortion is bought with seams.".format(", ".join(HEADLINE)))
-    lines.append("")
-    lines.append("| mesh | faces | lowest angle | lowest area | lowest L2 stretch | ARAP++ area ÷ ANGLE_BASED | "
-                 "ARAP++ area ÷ CONFORMAL | ARAP++ area ÷ MINIMUM_STRETCH |")
-    lines.append("|---|---|---|---|---|---|---|---|")
-    tally = {k: {} for k in ("angle", "area", "l2_stretch")}
-    tally_no_x = {k: {} for k in ("angle", "area", "l2_stretch")}
-    for mesh, rows in results:
-        bm = by_method(rows)
-        a = bm.get("ARAP++ (operator)")
-
-        def ratio(name):
-            b = bm.get(name)
-            if a is None or b is None or "error" in a or "error" in b or b["area"] <= 0:
-                return "-"
-            return "{:.2f}{}".format(a["area"] / b["area"], "" if valid(b) else " ({} flipped)".format(b["flipped"]))
-        cells = []
-        for key in ("angle", "area", "l2_stretch"):
-            w = winners(rows, HEADLINE, key)
-            cells.append(w)
-            name = w.split(" (")[0]
-            tally[key][name] = tally[key].get(name, 0) + 1
-            w2 = winners(rows, [h for h in HEADLINE if h != "xatlas"], key).split(" (")[0]
-            tally_no_x[key][w2] = tally_no_x[key].get(w2, 0) + 1
-        lines.append("| {} | {} | {} | {} | {} | {} | {} | {} |".format(
-            mesh.name, len(mesh.F), *cells, ratio("Blender ANGLE_BASED"), ratio("Blender CONFORMAL"),
-            ratio("Blender MINIMUM_STRETCH")))
-    lines.append("")
-    for title, t in (("with xatlas", tally), ("one-island methods only (xatlas left out)", tally_no_x)):
-        lines.append("Wins, {}: ".format(title) + "; ".join(
-            "{}: {}".format(k, ", ".join("{} {}".format(n, c) for n, c in sorted(v.items(), key=lambda x: -x[1])))
-            for k, v in t.items()))
-        lines.append("")
-    return lines
-
-
-def findings_section(results):
-    """Where the claim 'ARAP++ has lower area distortion than ANGLE_BASED and CONFORMAL, no flips' fails."""
-    lines = ["## Where ARAP++ does not win, and why", ""]
-    bad = []
-    for mesh, rows in results:
-        bm = by_method(rows)
-        a, ab, cf, a30 = (bm.get(k) for k in ("ARAP++ (operator)", "Blender ANGLE_BASED", "Blender CONFORMAL",
-                                              "ARAP++ 30 it."))
-        if any(r is None or "error" in r for r in (a, ab, cf)):
-            continue
-        if a["flipped"] or a["area"] >= min(ab["area"], cf["area"]):
-            bad.append("- **{}**: ARAP++ area {:.4f}, {} flipped; ANGLE_BASED {:.4f}, CONFORMAL {:.4f}; ARAP++ "
-                       "with 30 iterations (tolerance 0) {}.".format(
-                           mesh.name, a["area"], a["flipped"], ab["area"], cf["area"],
-                           "-" if a30 is None or "error" in a30 else "{:.4f}".format(a30["area"])))
-    lines += bad or ["- Nowhere: ARAP++ has the lower area distortion and no flip on every mesh."]
-    lines += ["",
-              "A planar mesh (`bump-domain.obj`, z = 0) cannot be won: ANGLE_BASED, CONFORMAL, LSCM and ARAP++ "
-              "all reproduce it exactly, and what remains is the rounding of Blender's float32 UV storage "
-              "(about 1e-6, larger for the ARAP++ operator because its packing leaves the island at another "
-              "scale and place in the tile). `arappp.unwrap` itself returns it to about 1e-11 in float64.", "",
-              "Other observations:", "",
-              "- Where the plain ARAP++ map folds (mushroom, pig, camelhead, face, lion, triceratops), the "
-              "default no-flip path returns the same map whatever the weights or fitting (measured on mushroom, "
-              "pig and camelhead: the same area and angle to 3 digits for four or five of the five weights), so the variants in the per-mesh "
-              "tables run with `no_flip=False` to show their own effect, folds included. That path also costs "
-              "8–10× the plain solve (camelhead 4.0 s against 0.4 s, mushroom 0.8 s against 0.1 s).",
-              "- xatlas lays out many of its charts mirrored (all of a chart's faces reversed); those are "
-              "reflections, not folds, and no xatlas chart had a fold. Its figures are per-chart quality after "
-              "cutting the surface into dozens to hundreds of charts, not one island.",
-              "- The stretch operator with θ > 0 folds badly on uncut high-curvature meshes (mushroom, lion, "
-              "camelhead); θ ≤ 0 keeps them valid, as the paper's θ = −0.2 for its Mannequin suggests.", ""]
-    return lines
-
-
-def table1_section(t1):
-    lines = ["## Paper Table 1: the five weights (3 iterations, isometric, plain ARAP++)", "",
-             "Exactly 3 iterations (tolerance 0) with `no_flip=False`, as in the paper, from the core's initial "
-             "map. The paper's Balls model is not available. Its Nefertiti has 661 vertices and 1252 faces; "
-             "`nefertiti.off` has 299 and 562, the same statue at a lower resolution, so the numbers can only "
-             "be compared in ranking, not in value.", ""]
-    names = list(t1)
-    head = "| weights | " + " | ".join("{0} angle | {0} area | {0} flipped".format(n) for n in names) + \
-        " | paper Nefertiti angle | paper Nefertiti area |"
-    lines += [head, "|---" * (1 + 3 * len(names) + 2) + "|"]
-    for w in WEIGHTS:
-        cells = []
-        for n in names:
-            m = t1[n][w]
-            cells += [f3(m["angle"]), f3(m["area"]), str(m["flipped"])]
-        p = PAPER_T1_NEFERTITI[w]
-        lines.append("| {} | {} | {} | {} |".format(w, " | ".join(cells), p[0], p[1]))
-    lines.append("")
-    for n in names:
-        ra = sorted(WEIGHTS, key=lambda w: t1[n][w]["area"])
-        lines.append("- {}: area ranking {}.".format(n, " < ".join(ra)))
-    lines.append("- paper Nefertiti: area ranking cotan < mean_value < shape_preserving < intrinsic < uniform.")
-    lines.append("")
-    return lines
-
-
-def table2_section(t2):
-    lines = ["## Paper Table 2: ARAP against ARAP++, iterations 1–3", "",
-             "ARAP is `arappp.arap` (Liu et al. 2008: per-triangle flattening, cotan weights), ARAP++ is "
-             "`arappp.unwrap(no_flip=False)` with mean-value weights and isometric fitting; k iterations exactly "
-             "(tolerance 0). Time is the whole call for k iterations, so it includes setup and factorization. "
-             "The paper's Triceratops has 3015 vertices and 5660 faces: the same 5660-face model cut open by "
-             "its authors. `triceratops.off` is closed and has no seam file, so it is cut here by `auto_cut`, "
-             "a different cut, which changes the distortion. The paper's times are MATLAB on a 2.5 GHz "
-             "Pentium Dual-Core; ours are Rust on this machine, about 1000× less and not comparable.", ""]
-    lines += ["| mesh | method | iteration | angle | area | flipped | time (s) | paper angle | paper area | paper time (s) |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
-    for n, res in t2.items():
-        for meth in ("ARAP", "ARAP++"):
-            for k in (1, 2, 3):
-                m = res[(meth, k)]
-                p = PAPER_T2_TRICERATOPS.get((meth, k)) if n == "triceratops" else None
-                lines.append("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
-                    n, meth, k, f3(m["angle"]), f3(m["area"]), m["flipped"], "{:.4f}".format(m["seconds"]),
-                    *(p if p else ("-", "-", "-"))))
-    lines.append("")
-    return lines
-
-
-def table3_section(results):
-    cols = (("LSCM", "LSCM"), ("ABF++ (Blender ANGLE_BASED)", "Blender ANGLE_BASED"),
-            ("SLIM (Blender MINIMUM_STRETCH)", "Blender MINIMUM_STRETCH"), ("ARAP++ 3 it.", "ARAP++ 3 it."),
-            ("ARAP++ default", "ARAP++ (arappp.unwrap)"))
-    lines = ["## Paper Table 3: LSCM, ABF++, SLIM and ARAP++", "",
-             "Stand-ins: `arappp.lscm` for LSCM; Blender's ANGLE_BASED (ABF++) for LABF; Blender's "
-             "MINIMUM_STRETCH (SLIM, symmetric Dirichlet) for BD-ARAP. ARAP++ as in the paper: mean-value, "
-             "isometric, 3 iterations (tolerance 0), here with the default no-flip guarantee; and with all "
-             "defaults. The paper's Hand, Kitten, Camel and Elephant are not among our meshes (`camel_b.obj` "
-             "has 3576 faces, the paper's Camel 5860: another camel), so its numbers follow in a separate "
-             "table. Cells: angle / area / seconds; a flipped count is shown when non-zero.", ""]
-    lines.append("| mesh | " + " | ".join(c for c, _ in cols) + " |")
-    lines.append("|---" * (1 + len(cols)) + "|")
-    for mesh, rows in results:
-        bm = by_method(rows)
-        cells = []
-        for _, key in cols:
-            r = bm.get(key)
-            if r is None or "error" in r:
-                cells.append("n/a" if r is None else "error")
-                continue
-            cells.append("{} / {} / {}{}".format(f3(r["angle"]), f3(r["area"]), fsec(r["seconds"]),
-                                                 "" if r["flipped"] == 0 else " ({} flipped)".format(r["flipped"])))
-        lines.append("| {} | {} |".format(mesh.name, " | ".join(cells)))
-    lines += ["", "The paper's Table 3 (angle / area / seconds, MATLAB):", "",
-              "| method | Hand | Kitten | Camel | Elephant |", "|---|---|---|---|---|"]
-    for name, *vals in PAPER_T3:
-        lines.append("| {} | {} |".format(name, " | ".join("{} / {} / {}".format(*v) for v in vals)))
-    lines.append("")
-    return lines
-
-
-def table4_section(results, names):
-    lines = ["## Paper Table 4: high-curvature models, uncut, with L2 stretch", "",
-             "The paper uses Eq. (7), the stretch operator, one step, with θ chosen per model. Here every θ "
-             "we ran is listed (`no_flip=False`, so θ is literal; the operator runs one step whatever "
-             "`max_iterations` says), beside the default ARAP++ (no-flip guarantee). Cells: angle / area / "
-             "L2 stretch, and flipped faces. `mushroom.off` is the paper's Mushroom: our LSCM reproduces the "
-             "paper's LSCM row (0.026 / 1.034 / 2.604). Our `lion.off` has 5 boundary loops; whether it is the "
-             "paper's Lion is not known, and the LSCM figures differ, so treat its paper column as another "
-             "model. The paper's Mannequin is not available.", ""]
-    meth = ["LSCM", "Blender ANGLE_BASED", "Blender MINIMUM_STRETCH"] + \
-        ["ARAP++ stretch θ={:g}".format(t) for t in THETAS] + ["ARAP++ (arappp.unwrap)"]
-    paper_key = {"LSCM": "LSCM", "Blender ANGLE_BASED": "LABF", "Blender MINIMUM_STRETCH": "BD-ARAP"}
-    lines.append("| method | " + " | ".join("{0} ours | {0} paper".format(n) if n in PAPER_T4 else "{} ours".format(n)
-                                         for n in names) + " |")
-    lines.append("|---" * (1 + len(names) + sum(n in PAPER_T4 for n in names)) + "|")
-    res = {m.name: by_method(rows) for m, rows in results}
-    for k in meth:
-        cells = []
-        for n in names:
-            r = res.get(n, {}).get(k)
-            if r is None or "error" in r:
-                cells.append("-")
-            else:
-                cells.append("{} / {} / {}, {} flipped".format(f3(r["angle"]), f3(r["area"]), f3(r["l2_stretch"]),
-                                                             r["flipped"]))
-            if n not in PAPER_T4:
-                continue
-            pk = paper_key.get(k, "ARAP++" if k.startswith("ARAP++ stretch θ=-0.2") else None)
-            p = PAPER_T4.get(n, {}).get(pk) if pk else None
-            cells.append("{} / {} / {}".format(*p) if p else "")
-        label = {"Blender ANGLE_BASED": "ABF++ (Blender) [paper: LABF]",
-                 "Blender MINIMUM_STRETCH": "SLIM (Blender) [paper: BD-ARAP]"}.get(k, k)
-        if k == "ARAP++ stretch θ=-0.2":
-            label += " [paper: ARAP++, Eq. (7), its own θ]"
-        lines.append("| {} | {} |".format(label, " | ".join(cells)))
-    lines.append("")
-    return lines
 
 
 # ---- plots -----------------------------------------------------------------------------------------
@@ -549,6 +285,29 @@ def layouts(mesh, rows, out):
 
 # ---- main ------------------------------------------------------------------------------------------
 
+# The meshes each of the paper's table set-ups runs on, when the run has them.
+TABLE1_MESHES = ("nefertiti", "three_peaks", "gen_bumps")
+TABLE2_MESHES = ("triceratops", "nefertiti", "mushroom", "gen_bumps")
+TABLE4_MESHES = ("mushroom", "lion", "gen_peak")
+
+
+def is_planar(V):
+    """All vertices on one plane, to rounding: the smallest principal extent against the largest."""
+    c = np.asarray(V, np.float64) - np.mean(V, axis=0)
+    s = np.linalg.svd(c, compute_uv=False)
+    return bool(s[0] > 0 and s[-1] <= 1e-9 * s[0])
+
+
+def _plain(x):
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.floating):
+        return float(x)
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    return str(x)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=str(cl.REPO / "out" / "compare"))
@@ -582,52 +341,30 @@ def main(argv=None):
 
     by_name = {m.name: m for m, _ in results}
     log("paper tables")
-    t1 = paper_table1([by_name[n] for n in ("nefertiti", "three_peaks", "gen_bumps") if n in by_name])
-    t2 = paper_table2([by_name[n] for n in ("triceratops", "nefertiti", "mushroom") if n in by_name])
+    t1 = paper_table1([by_name[n] for n in TABLE1_MESHES if n in by_name])
+    t2 = paper_table2([by_name[n] for n in TABLE2_MESHES if n in by_name])
 
     log("plots and layouts")
-    plot_files = plots(results, out)
-    layout_files = []
+    plots(results, out)
+    layout_names = set()
     if not args.no_layouts:
         for mesh, rows in results:
-            p = layouts(mesh, rows, out)
-            if p:
-                layout_files.append(p)
+            if layouts(mesh, rows, out):
+                layout_names.add(mesh.name)
 
-    md = ["# ARAP++ against Blender, xatlas and the baselines", "",
-          "Generated by `make compare` (`blender_scripts/compare.py`) with bpy {}, arappp {}, operator from {}. "
-          "Every method's UVs are read per face corner and measured by the same code, `arappp.distortion` "
-          "(paper §3.2: angle = mean |θ−φ| in radians, area = Σ|area share difference| in [0, 2], L2 stretch "
-          "of Sander et al., 1 ideal). When a map has several UV islands each is first scaled to its 3D area, "
-          "so the packers' choice of relative island scale is not measured. Times are of the method call "
-          "alone (Blender's operator calls include the edit-mesh round trip; the ARAP++ operator includes "
-          "packing). Blender's methods run at their defaults with `margin=0`; xatlas with its defaults.".format(
-              bpy.app.version_string, arappp.__version__, where), ""]
-    md += ["Meshes: " + "; ".join("{} ({} faces{})".format(m.name, len(m.F), ", " + m.note if m.note else "")
-                                  for m, _ in results), ""]
-    md += summary_section(results)
-    md += findings_section(results)
-    md += table1_section(t1)
-    md += table2_section(t2)
-    md += table3_section(results)
-    md += table4_section(results, [n for n in ("mushroom", "lion", "gen_peak") if n in by_name])
-    md += ["## Per-mesh tables", ""]
-    for mesh, rows in results:
-        md += ["### {} ({} vertices, {} faces, {} boundary loop(s))".format(
-            mesh.name, len(mesh.V), len(mesh.F), mesh.boundary_loops), ""]
-        if mesh.note:
-            md += [mesh.note[0].upper() + mesh.note[1:] + ".", ""]
-        md += [mesh_table(mesh, rows), ""]
-        md += ["![bars](bars_{}.png)".format(mesh.name), ""]
-        if (out / "layout_{}.png".format(mesh.name)).exists() and not args.no_layouts:
-            md += ["![layout](layout_{}.png)".format(mesh.name), ""]
-    md += ["## Plots", "", "![trade-off](tradeoff.png)", "",
-           "Total run time {:.0f} s.".format(time.perf_counter() - t_start), ""]
+    data = dict(
+        bpy=bpy.app.version_string, arappp=arappp.__version__, operator=where,
+        shared_meshes=str(cl.SHARED_MESHES) if cl.SHARED_MESHES.is_dir() else None, only=args.only,
+        table1_meshes=list(TABLE1_MESHES), table2_meshes=list(TABLE2_MESHES), table4_meshes=list(TABLE4_MESHES),
+        meshes=[dict(mesh=m.name, vertices=len(m.V), faces=len(m.F), boundary_loops=m.boundary_loops, note=m.note,
+                     planar=is_planar(m.V), layout=m.name in layout_names,
+                     rows=[{k: v for k, v in r.items() if k != "uv"} for r in rows]) for m, rows in results],
+        paper_table1=t1, paper_table2=t2)
+    data["seconds"] = time.perf_counter() - t_start
+    data = json.loads(json.dumps(data, default=_plain))  # the report reads exactly what results.json holds
     out.mkdir(parents=True, exist_ok=True)
-    (out / "report.md").write_text("\n".join(md))
-    data = [dict(mesh=m.name, faces=len(m.F), rows=[{k: v for k, v in r.items() if k != "uv"} for r in rows])
-            for m, rows in results]
-    (out / "results.json").write_text(json.dumps(data, indent=1, default=str))
+    (out / "results.json").write_text(json.dumps(data, indent=1))
+    (out / "report.md").write_text(build_report(data))
     log("wrote {}".format(out / "report.md"))
     return 0
 

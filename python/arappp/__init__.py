@@ -1,9 +1,12 @@
 """ARAP++ UV unwrapping: a Python binding of the ``arappp-core`` Rust library.
 
-ARAP++ (Zhao et al., FITEE 2016) is a local/global mesh parameterization: each
-vertex's 1-ring is flattened, fitted by a rotation (or similarity, or
-area-preserving map) and the pieces are stitched together by one sparse linear
-solve per iteration.
+ARAP++ (Wang et al. 2016: Zhao Wang, Zhong-xuan Luo, Jie-lin Zhang and Emil
+Saucan, "ARAP++: an extension of the local/global approach to mesh
+parameterization", Frontiers of Information Technology & Electronic
+Engineering 17(6):501-515, 2016, doi:10.1631/FITEE.1500184) is a local/global
+mesh parameterization: each vertex's 1-ring is flattened, fitted by a rotation
+(or similarity, or area-preserving map) and the pieces are stitched together by
+one sparse linear solve per iteration.
 
 Quick start::
 

@@ -1,8 +1,9 @@
 //! # arappp-core
 //!
-//! ARAP++ mesh parameterization (Zhao, Shi, Zhang, Zhang and Zhang, *ARAP++:
-//! an extension of the local/global approach to mesh parameterization*,
-//! FITEE 17(6), 2016). Section and equation numbers in this crate are the
+//! ARAP++ mesh parameterization (Wang et al. 2016: Zhao Wang, Zhong-xuan Luo,
+//! Jie-lin Zhang and Emil Saucan, *ARAP++: an extension of the local/global
+//! approach to mesh parameterization*, Frontiers of Information Technology &
+//! Electronic Engineering 17(6):501–515, 2016, doi:10.1631/FITEE.1500184). Section and equation numbers in this crate are the
 //! paper's; grep for "Eq. (6)" or "§4.4" to find where each is built.
 //!
 //! Pure Rust, no Python: the `arappp-py` crate binds it.
