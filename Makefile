@@ -79,8 +79,10 @@ extension: deps $(WHEEL_STAMP)
 
 ## ---- demo -----------------------------------------------------------------
 
-# The main job: ARAP++ in headless Blender (the bpy module) on Blender's own Suzanne with the seams the
-# demo marks, or on MESH=path (OBJ, OFF, PLY, glTF, .blend). Results and pictures go to $(OUT)/.
+# The main job: ARAP++ beside Blender's ANGLE_BASED and MINIMUM_STRETCH in headless Blender (the bpy
+# module), on Blender's own Suzanne with the seams the demo marks, or on MESH=path (OBJ, OFF, PLY, glTF,
+# .blend). Open $(OUT)/index.html first. AUTO_CUT=auto (default) cuts closed input with ARAP++'s auto_cut
+# and gives every method that cut; AUTO_CUT=0 stops instead (exit 2); AUTO_CUT=1 is the same as auto.
 demo: demo-blender
 
 # The core alone, no Python: its command-line example on a bump it generates (or MESH=path, OBJ/OFF).
@@ -88,16 +90,10 @@ demo-core:
 	mkdir -p $(OUT)
 	cargo run --release -p arappp-core --example unwrap -- $(if $(MESH),$(MESH),@bump) $(OUT)/demo_core.obj
 
-# The Blender side of the demo: the batch script runs the add-on's operator (MESH, or Suzanne with the
-# seams it marks) and writes the mesh with UVs, the metrics and a picture of the UV layout.
-# Then apps_demo.py (§5.3): Cycles CPU checker renders by ARAP++ and by ANGLE_BASED, the distortion
-# colours and the remesh facet areas (checker_render*.png, checker_compare.png, distortion.png, apps_report.json).
-DEMO_NAME = $(if $(MESH),$(basename $(notdir $(MESH))),suzanne)
+AUTO_CUT ?= auto
 demo-blender: deps develop
 	mkdir -p $(OUT)
-	$(PY) blender_scripts/unwrap.py $(if $(MESH),$(MESH),@suzanne) $(OUT)/$(DEMO_NAME)_uv.obj \
-	  --layout $(OUT)/$(DEMO_NAME)_uv_layout.png --metrics $(OUT)/$(DEMO_NAME)_uv_metrics.json
-	$(PY) blender_scripts/apps_demo.py $(if $(MESH),$(MESH),@suzanne) --out-dir $(OUT)
+	$(PY) blender_scripts/apps_demo.py $(if $(MESH),$(MESH),@demo) --out-dir $(OUT) --auto-cut $(AUTO_CUT)
 
 ## ---- proof: comparison and benchmark (issue 7) ----------------------------
 

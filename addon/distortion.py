@@ -130,15 +130,17 @@ def srgb_to_linear(c):
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
-def area_colors(values):
+def area_colors(values, linear=True):
+    """The area scale's colours: linear for Blender's attributes, display (sRGB) with ``linear=False``."""
     t = np.clip(np.asarray(values) / CLAMP, -1.0, 1.0)[:, None]
     rgb = np.where(t < 0, WHITE + (BLUE - WHITE) * (-t), WHITE + (RED - WHITE) * t)
-    return srgb_to_linear(rgb)
+    return srgb_to_linear(rgb) if linear else rgb
 
 
-def angle_colors(values):
+def angle_colors(values, linear=True):
     t = np.clip(np.asarray(values) / CLAMP, 0.0, 1.0)[:, None]
-    return srgb_to_linear(WHITE + (RED - WHITE) * t)
+    rgb = WHITE + (RED - WHITE) * t
+    return srgb_to_linear(rgb) if linear else rgb
 
 
 def _set_attr(me, name, kind, domain, flat):

@@ -121,11 +121,12 @@ def _bounds(objects):
 
 
 def render_preview(objects, filepath, resolution=256, samples=16, material=None,
-                   view=(0.45, -1.0, 0.35), background=0.18):
+                   view=(0.45, -1.0, 0.35), background=0.18, denoise=False):
     """Render ``objects`` with Cycles on the CPU into a PNG at ``filepath``; returns the path.
 
     ``material`` overrides every object's materials (None keeps them). ``view`` points from the
     objects' centre to the camera (the default looks at Blender's front, -Y, from a little right and above).
+    ``denoise`` runs OpenImageDenoise when this Blender build has it (few samples, clean picture).
     """
     from mathutils import Vector
     objects = [ob for ob in objects if ob is not None]
@@ -171,7 +172,11 @@ def render_preview(objects, filepath, resolution=256, samples=16, material=None,
         scene.render.engine = 'CYCLES'
         scene.cycles.device = 'CPU'  # headless machines have no GPU; CPU always works
         scene.cycles.samples = samples
-        scene.cycles.use_denoising = False  # keeps the render deterministic and cheap
+        # Off by default: deterministic and cheap. On, it lets a large render get by with few samples.
+        scene.cycles.use_denoising = bool(denoise) and denoise_available()
+        if scene.cycles.use_denoising:
+            scene.cycles.denoiser = 'OPENIMAGEDENOISE'
+            scene.cycles.denoising_input_passes = 'RGB_ALBEDO_NORMAL'  # keeps the checker's edges sharp
         scene.cycles.use_adaptive_sampling = False
         scene.cycles.max_bounces = 2
         scene.render.resolution_x = scene.render.resolution_y = int(resolution)
@@ -192,6 +197,15 @@ def render_preview(objects, filepath, resolution=256, samples=16, material=None,
         for coll, block in made:
             coll.remove(block)
     return str(filepath)
+
+
+def denoise_available():
+    """Whether Cycles in this build has OpenImageDenoise (the bpy wheels for x86-64 Linux do)."""
+    try:
+        import _cycles
+    except ImportError:
+        return False
+    return bool(getattr(_cycles, "with_openimagedenoise", False))
 
 
 def render_distortion(objects, filepath, which="area", **kw):

@@ -284,20 +284,109 @@ def test_remesh_shared_mesh(tmp_path, name):
     _check_remesh(res)
 
 
-def test_apps_demo_script(tmp_path):
+def _demo(args, tmp_path, timeout=300):
     import subprocess
     import sys
     from blender_helpers import isolated_env
+    return subprocess.run([sys.executable, str(REPO / "blender_scripts" / "apps_demo.py")] + args,
+                          env=isolated_env(tmp_path), capture_output=True, text=True, timeout=timeout,
+                          cwd=str(tmp_path))
+
+
+def test_apps_demo_script(tmp_path):
+    # The demo's own mesh (Suzanne, subdivided once here to keep it quick) with tiny renders.
+    import json
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, str(REPO / "blender_scripts" / "apps_demo.py"), "--out-dir", str(out),
-                           "--methods", "arappp,angle_based", "--resolution", "48", "--samples", "2",
-                           "--remesh-resolution", "12"],
-                          env=isolated_env(tmp_path), capture_output=True, text=True, timeout=240, cwd=str(tmp_path))
+    proc = _demo(["--out-dir", str(out), "--subdivisions", "1", "--resolution", "48", "--samples", "2",
+                  "--remesh-resolution", "12"], tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    for name in ("checker_render.png", "checker_render_angle_based.png", "checker_compare.png", "distortion.png",
-                 "apps_report.json"):
+    methods = ("arappp", "angle_based", "minimum_stretch")
+    names = ["index.html", "summary.png", "suzanne_uv.obj", "apps_report.json"]
+    for m in methods:
+        names += ["layout_{}.png".format(m), "checker_{}.png".format(m), "distortion_area_{}.png".format(m),
+                  "distortion_angle_{}.png".format(m)]
+    for name in names:
         assert (out / name).stat().st_size > 500, name
-    assert "ANGLE_BASED" in proc.stdout and "ARAP++" in proc.stdout
+    rec = json.loads((out / "apps_report.json").read_text())["inputs"][0]
+    assert list(rec["methods"]) == list(methods)
+    page = (out / "index.html").read_text()
+    for m in methods:
+        e = rec["methods"][m]
+        assert e["status"] == ["FINISHED"] and "failed" not in e, e
+        # The figures in the table are the ones measured for this method.
+        assert "{:.4f}".format(e["metrics"]["area"]) in page
+        for f in e["files"].values():
+            assert "src='{}'".format(f) in page
+    # Five islands: the head, two ears and the two eyes.
+    assert rec["methods"]["arappp"]["metrics"]["islands"] == 5
+    assert "ARAP++" in proc.stdout and "MINIMUM_STRETCH" in proc.stdout
+
+
+def _closed_obj(path):
+    from conftest import sphere
+    V, F = sphere(3)
+    path.write_text("".join("v {} {} {}\n".format(*p) for p in V) +
+                    "".join("f {} {} {}\n".format(*(f + 1)) for f in F))
+    return path
+
+
+def test_demo_cuts_a_closed_mesh_for_every_method(tmp_path):
+    # A closed sphere has no boundary: without a cut no method can unwrap it. The demo cuts it once
+    # (ARAP++'s auto_cut) and gives every method that same cut, so each one really maps it.
+    import json
+    mesh = _closed_obj(tmp_path / "closed.obj")
+    out = tmp_path / "out"
+    proc = _demo([str(mesh), "--out-dir", str(out), "--no-render", "--remesh-resolution", "12"], tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    rec = json.loads((out / "apps_report.json").read_text())["inputs"][0]
+    assert rec["auto_cut"] and rec["auto_cut"][0]["closed_islands"] == 1 and rec["auto_cut"][0]["seam_edges"] > 0
+    areas = []
+    for m, e in rec["methods"].items():
+        assert "failed" not in e, (m, e)
+        assert e["metrics"]["finite"] and e["metrics"]["islands"] == 1, (m, e["metrics"])
+        assert e["metrics"]["flipped"] == 0, (m, e["metrics"])
+        # A sphere cut open along one path flattens with bounded area distortion (0 to 2 is the scale).
+        assert e["metrics"]["area"] < 0.6, (m, e["metrics"])
+        areas.append(e["metrics"]["area"])
+    # Three methods, three different maps (the old demo printed one unchanged map three times).
+    assert len(set(round(a, 6) for a in areas)) == 3, areas
+
+
+def test_demo_refuses_a_closed_mesh_without_auto_cut(tmp_path):
+    mesh = _closed_obj(tmp_path / "closed.obj")
+    proc = _demo([str(mesh), "--out-dir", str(tmp_path / "out"), "--no-render", "--auto-cut", "off"], tmp_path)
+    assert proc.returncode == 2, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert "1 closed island(s) (no boundary, no seam)" in proc.stderr and "AUTO_CUT=1" in proc.stderr
+    # No figures for methods that never ran.
+    assert "time (s)" not in proc.stdout
+    assert not (tmp_path / "out" / "apps_report.json").exists()
+
+
+def test_demo_prints_no_figures_for_a_failed_method(tmp_path):
+    # ARAP++ on a closed island it is not allowed to cut fails; Blender's methods leave its faces at the
+    # reset UVs. The table must say "failed", never print the figures of whatever UVs are left.
+    import bpy  # noqa: F401  (only the parent's check that bpy is importable)
+    res, out = run_in_blender(PRELUDE + """
+sys.path.insert(0, {scripts!r})
+import apps_demo
+from conftest import sphere
+V, F = sphere(2)
+ob = mesh_object("Closed", V.tolist(), F.tolist())
+objs = [ob]
+rows = {{}}
+for method in ("arappp", "angle_based"):
+    apps_demo.reset_uvs(objs)
+    status, seconds, summary = apps_demo.unwrap_with(objs, method)
+    rows[method] = apps_demo.what_failed(objs, status, summary)
+record = dict(name="closed", methods={{m: dict(method=m, status=["FINISHED"], unwrap_seconds=0.0, failed=f)
+                                      for m, f in rows.items()}})
+apps_demo.print_table([record])
+emit(rows)
+""".format(scripts=str(REPO / "blender_scripts")), tmp_path)
+    assert res["arappp"] and "not unwrapped" in res["arappp"], res
+    assert res["angle_based"] and "left at the reset UVs" in res["angle_based"], res
+    table = [l for l in out.splitlines() if l.startswith("closed")]
+    assert len(table) == 2 and all("failed:" in l for l in table), out[-2000:]
 
 
 @pytest.mark.xfail(strict=True, reason=(
