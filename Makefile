@@ -65,8 +65,10 @@ $(VENV)/.arappp-installed: $(WHEEL_STAMP)
 develop: $(VENV)/.arappp-installed
 
 # pytest exits 5 when it collects no test; that is not a failure of the build.
+# PYTEST_ARGS passes options, e.g. PYTEST_ARGS='-m "not large"' leaves out the 1M-face test.
+PYTEST_ARGS ?=
 py-test: deps develop
-	$(PY) -m pytest -ra tests/; rc=$$?; if [ $$rc = 5 ]; then echo "pytest: no tests collected"; rc=0; fi; exit $$rc
+	$(PY) -m pytest -ra tests/ $(PYTEST_ARGS); rc=$$?; if [ $$rc = 5 ]; then echo "pytest: no tests collected"; rc=0; fi; exit $$rc
 
 test: rust-test py-test
 

@@ -14,7 +14,8 @@ To tell "new" from "old" per face corner, every UV map starts out filled with di
 outside the unit tile (>= 10), while new UVs, packed or not, land inside it. Packing moves a whole
 UV island, a corner left behind included, so the tests about half-written islands turn it off.
 
-The 1M-face test takes about two minutes of this file's ~2.5; deselect it with -k "not million".
+The 1M-face test takes about two minutes of this file's ~2.5 and is the suite's memory peak; it is
+marked ``large``: leave it out with ``-m "not large"`` (``make test PYTEST_ARGS='-m "not large"'``).
 """
 
 import pytest
@@ -598,6 +599,7 @@ emit(res)
 
 # ---- size -------------------------------------------------------------------------------------
 
+@pytest.mark.large
 def test_one_million_faces_peak_memory(tmp_path, capsys):
     """A 1000 x 1000 quad grid lifted into a bump (1M faces, 2M triangles, one island) unwraps in
     one process. Peak resident memory and time are measurements, printed to the terminal even under
