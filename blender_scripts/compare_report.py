@@ -40,6 +40,15 @@ def fsec(x):
     return "-" if x is None else "{:.3f}".format(x) if x < 10 else "{:.1f}".format(x)
 
 
+def pair(a, b):
+    """Two figures with enough digits to show which is lower (planar meshes sit near 1e-6)."""
+    small = max(abs(a), abs(b)) < 1e-3
+    for fmt in (("{:.3e}", "{:.6e}") if small else ("{:.4f}", "{:.6f}", "{:.10g}", "{:.13g}")):
+        if fmt.format(a) != fmt.format(b):
+            return fmt.format(a), fmt.format(b)
+    return "{!r}".format(a), "{!r}".format(b)
+
+
 def by_method(rows):
     return {r["method"]: r for r in rows}
 
@@ -184,7 +193,7 @@ def versus_section(data):
                 elif a[key] < b[key]:
                     won.append(m["mesh"])
                 elif a[key] > b[key]:
-                    lost.append("**{}** ({:.4f} against {:.4f})".format(m["mesh"], a[key], b[key]))
+                    lost.append("**{}** ({} against {})".format(m["mesh"], *pair(a[key], b[key])))
                 else:
                     tied.append("{} ({:.4f})".format(m["mesh"], a[key]))
             if key == "area" and (lost or tied or skipped):
@@ -307,9 +316,12 @@ def table2_section(data):
         k = max(res.get("ARAP", {}), key=int, default=None)
         if k is not None and k in res.get("ARAP++", {}):
             a, b = res["ARAP"][k], res["ARAP++"][k]
-            lines.append("- {}, {}: area ARAP {:.3f}, ARAP++ {:.3f}: {}.".format(
-                n, plural(int(k), "iteration"), a["area"], b["area"],
-                "ARAP++ lower" if b["area"] < a["area"] else "ARAP lower" if a["area"] < b["area"] else "equal"))
+            flips = "; flipped faces: ARAP {}, ARAP++ {}".format(a["flipped"], b["flipped"]) \
+                if a["flipped"] or b["flipped"] else ""
+            lines.append("- {}, {}: area ARAP {}, ARAP++ {}: {}{}.".format(
+                n, plural(int(k), "iteration"), *pair(a["area"], b["area"]),
+                "ARAP++ lower" if b["area"] < a["area"] else "ARAP lower" if a["area"] < b["area"] else "equal",
+                flips))
     return lines + [""]
 
 

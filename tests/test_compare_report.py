@@ -133,7 +133,7 @@ def test_filled_tables_have_rows():
     assert "wins_here: area ranking mean_value < cotan < shape_preserving < intrinsic < uniform." in t1
     t2 = section(md, "## Paper Table 2")
     assert "| wins_here | ARAP++ | 3 | 0.100 | 0.250 | 0 | 0.0100 |" in t2
-    assert "wins_here, 3 iterations: area ARAP 0.300, ARAP++ 0.250: ARAP++ lower." in t2
+    assert "wins_here, 3 iterations: area ARAP 0.3000, ARAP++ 0.2500: ARAP++ lower." in t2
 
 
 def test_iteration_note_reads_the_history_not_its_length():
@@ -145,3 +145,10 @@ def test_iteration_note_reads_the_history_not_its_length():
     note = compare.iteration_note(r)
     assert note == "largest island: {} local/global iteration(s)".format(r.history[-1]["iteration"])
     assert r.history[-1]["iteration"] >= 1, r.history
+
+
+def test_a_loss_at_rounding_level_shows_digits_that_differ():
+    # A planar mesh: both maps are exact up to float32 storage; "0.0000 against 0.0000" would read as a tie.
+    flat = mesh("flat", 2.31e-6, (1.46e-6, 1.49e-6, 0.5, 0.5))
+    md = cr.build_report(results([flat]))
+    assert "higher on **flat** (2.310e-06 against 1.460e-06)" in md
