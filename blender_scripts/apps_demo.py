@@ -447,8 +447,8 @@ def describe(inp, args, objs, cuts):
     else:
         text = "{}: {} faces, {} seam edges.".format(inp, faces, seams)
     for c in cuts:
-        text += " {} closed island(s) of {!r} were cut by ARAP++'s auto_cut ({} seam edges, length {:.3g}), " \
-                "and every method got that cut.".format(c["closed_islands"], c["object"], c["seam_edges"],
+        text += " {} closed island(s) of {!r} were cut by ARAP++'s auto_cut (the mesh triangulated first; {} " \
+                "seam edges, length {:.3g}), and every method got that cut.".format(c["closed_islands"], c["object"], c["seam_edges"],
                                                        c["seam_length"])
     return text
 
