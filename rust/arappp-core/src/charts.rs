@@ -46,7 +46,7 @@ pub const DEFAULT_L2_BOUND: f64 = 1.1;
 /// average; on the closed models of ../shared/meshes/real, 0.1 halves the
 /// whole map's area distortion of a genus-1 part (0.117 → 0.075) for six
 /// charts (docs/DESIGN.md, "Auto Seams").
-pub const DEFAULT_AREA_BOUND: f64 = 0.1;
+pub const DEFAULT_AREA_BOUND: f64 = 0.07;
 
 impl Default for ChartBound {
     fn default() -> Self {
@@ -287,6 +287,14 @@ fn chart_passes(report: &IslandReport, uv: &[[[f64; 2]; 3]], faces: &[[u32; 3]],
     overlaps(&chart_faces, &chart_uv).map(|o| o.overlapping.is_empty()).unwrap_or(false)
 }
 
+/// Whether a chart's plain map folds some faces but meets the bound in
+/// every other respect, so that the flip-free strategy may make it pass.
+fn folds_but_meets_bound(report: &IslandReport, bound: &ChartBound) -> bool {
+    report.metrics.is_some_and(|m| {
+        m.flipped > 0 && m.l2_stretch <= bound.l2_stretch && bound.area.is_none_or(|a| m.area <= a)
+    })
+}
+
 /// Unwraps the faces `active` (input ids) as charts: one core [`unwrap`] of
 /// that sub-mesh with every chart border as a seam. Returns, per chart, its
 /// report (faces in input ids) and its UVs in input face order (`uv[f]` set
@@ -384,42 +392,73 @@ impl Search<'_> {
     }
 
     /// Splits until every chart passes or cannot be split.
+    ///
+    /// Each round solves the active charts with plain ARAP++ first: a plain
+    /// map that meets the bound is flip-free and is kept as it is, and one
+    /// that misses it on stretch, area or overlap is split without paying for
+    /// the flip-free strategy. Only a chart whose plain map folds but
+    /// otherwise meets the bound is solved again with the flip-free strategy
+    /// (when the options ask for it), and judged on that map.
     fn split_until_bounded(&mut self) -> Result<(), MeshError> {
+        let plain = self.options.clone().with_no_flip(false);
         let mut active: Vec<u32> = (0..self.faces.len() as u32).collect();
         while !active.is_empty() {
             let seams = border_seams(self.faces, &self.label, self.user_seams);
-            let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, self.options, &mut self.uv)?;
+            let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut self.uv)?;
             self.add_timings(&reports);
             let mut next_active = Vec::new();
+            let mut refold = Vec::new();
             for report in reports {
-                // One label per chart: a chart found by the unwrap (the user's
-                // islands, in the first round) gets a fresh label.
-                let chart = self.next_label;
-                self.next_label += 1;
-                for &f in &report.faces {
-                    self.label[f as usize] = chart;
+                if self.options.no_flip && folds_but_meets_bound(&report, &self.bound) {
+                    self.relabel(&report.faces);
+                    refold.extend_from_slice(&report.faces);
+                } else {
+                    self.judge(report, &mut next_active);
                 }
-                let passes = chart_passes(&report, &self.uv, self.faces, &self.bound);
-                // Only distortion, flips and overlap are mended by cutting; an
-                // island the core refused for its topology keeps its error.
-                let splittable = report.faces.len() > 1
-                    && matches!(report.error, None | Some(MeshError::NoFlipFreeMap { .. }) | Some(MeshError::CutFailed { .. }));
-                if passes || !splittable {
-                    self.done.insert(chart, (report, passes));
-                    continue;
+            }
+            if !refold.is_empty() {
+                refold.sort_unstable();
+                let seams = border_seams(self.faces, &self.label, self.user_seams);
+                let reports = solve_charts(self.positions, self.faces, &refold, &seams, self.pins, self.options, &mut self.uv)?;
+                self.add_timings(&reports);
+                for report in reports {
+                    self.judge(report, &mut next_active);
                 }
-                let second = split_by_normals(&report.faces, &self.normals, &self.areas, &self.neighbours, &self.label);
-                let other = self.next_label;
-                self.next_label += 1;
-                for &f in &second {
-                    self.label[f as usize] = other;
-                }
-                next_active.extend_from_slice(&report.faces);
             }
             next_active.sort_unstable();
             active = next_active;
         }
         Ok(())
+    }
+
+    /// Gives the faces of one chart a fresh label of their own.
+    fn relabel(&mut self, faces: &[u32]) -> u32 {
+        let chart = self.next_label;
+        self.next_label += 1;
+        for &f in faces {
+            self.label[f as usize] = chart;
+        }
+        chart
+    }
+
+    /// Keeps a chart that passes (or that no cut can mend), or splits it and
+    /// queues its faces for the next round.
+    fn judge(&mut self, report: IslandReport, next_active: &mut Vec<u32>) {
+        // One label per chart: a chart found by the unwrap (the user's
+        // islands, in the first round) gets a fresh label.
+        let chart = self.relabel(&report.faces);
+        let passes = chart_passes(&report, &self.uv, self.faces, &self.bound);
+        // Only distortion, flips and overlap are mended by cutting; an island
+        // the core refused for its topology keeps its error.
+        let splittable = report.faces.len() > 1
+            && matches!(report.error, None | Some(MeshError::NoFlipFreeMap { .. }) | Some(MeshError::CutFailed { .. }));
+        if passes || !splittable {
+            self.done.insert(chart, (report, passes));
+            return;
+        }
+        let second = split_by_normals(&report.faces, &self.normals, &self.areas, &self.neighbours, &self.label);
+        self.relabel(&second);
+        next_active.extend_from_slice(&report.faces);
     }
 
     /// Neighbouring passing charts whose merge has not been tried.
@@ -438,9 +477,10 @@ impl Search<'_> {
     }
 
     /// One round of merging: each passing chart proposes the neighbour it
-    /// shares the longest border with; proposals that pair two charts not
-    /// already paired are solved together (one core call, in parallel), and a
-    /// merged chart that passes replaces its two halves.
+    /// shares the longest border with (among pairs not yet refused);
+    /// proposals that pair two charts not already paired are solved together
+    /// (one core call, islands in parallel), and a merged chart that passes
+    /// replaces its two halves.
     fn merge_round(&mut self) -> Result<usize, MeshError> {
         let mut shared: HashMap<(u32, u32), f64> = HashMap::new();
         for (f, face) in self.faces.iter().enumerate() {
@@ -484,7 +524,10 @@ impl Search<'_> {
         }
         let seams = border_seams(self.faces, &trial, self.user_seams);
         let mut trial_uv = self.uv.clone();
-        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, self.options, &mut trial_uv)?;
+        // Merges are tried with plain ARAP++ only: a merged chart that folds
+        // is refused rather than paid for with the flip-free strategy.
+        let plain = self.options.clone().with_no_flip(false);
+        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv)?;
         self.add_timings(&reports);
         let mut merged = 0;
         for report in reports {
