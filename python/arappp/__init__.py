@@ -308,6 +308,15 @@ def _result(native: dict) -> Unwrap:
     )
 
 
+def _face_groups(x: Any, count: int) -> np.ndarray:
+    a = _as_array(x, "face_groups")
+    if a.shape != (count,) or a.dtype.kind not in "iu":
+        raise _input_error(f"face_groups must be {count} integer ids, one per face, got {a.dtype} {a.shape}")
+    if a.size and (a.min() < 0 or a.max() > np.iinfo(np.uint32).max):
+        raise _input_error("face_groups must be ids in [0, 2**32)")
+    return np.ascontiguousarray(a, dtype=np.uint32)
+
+
 def _check_island_errors(result: Unwrap, on_island_error: str) -> Unwrap:
     if on_island_error == "keep":
         return result
@@ -362,6 +371,7 @@ def unwrap(
     auto_seams: bool = False,
     chart_l2_bound: float = DEFAULT_CHART_L2_BOUND,
     chart_area_bound: float | None = DEFAULT_CHART_AREA_BOUND,
+    face_groups: npt.ArrayLike | None = None,
 ) -> Unwrap:
     """Unwraps a triangle mesh with ARAP++.
 
@@ -414,6 +424,10 @@ def unwrap(
             mirroring and no overlap (a chart's UV boundary never crosses
             itself). Closed islands need no ``auto_cut``. Each chart is one
             island of the result; ``result.charts`` holds the seams added.
+            Charts are laid out side by side at their surface scale.
+        face_groups: with ``auto_seams``, (F,) ids: faces with the same id
+            stay in one chart (pass the polygon each triangle comes from, so
+            no polygon is split between two charts).
 
     Returns:
         An :class:`Unwrap` with ``uv`` (F, 3, 2), ``metrics``, ``history``,
@@ -457,6 +471,7 @@ def unwrap(
         pin_uv,
         chart_l2=float(chart_l2_bound),
         chart_area=None if chart_area_bound is None else float(chart_area_bound),
+        face_groups=None if face_groups is None else _face_groups(face_groups, f.shape[0]),
         **common,
     )
     charts = Charts(

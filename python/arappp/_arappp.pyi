@@ -68,6 +68,7 @@ def unwrap_charts(
     no_flip: bool,
     chart_l2: float,
     chart_area: float | None,
+    face_groups: npt.NDArray[np.uint32] | None,
 ) -> dict[str, Any]: ...
 def distortion(
     vertices: npt.NDArray[np.float64],

@@ -44,7 +44,7 @@ fn main() {
             }
         };
         let t = Instant::now();
-        let charts = match unwrap_charts(&mesh.positions, &mesh.faces, &[], &[], &options, &bound) {
+        let charts = match unwrap_charts(&mesh.positions, &mesh.faces, &[], &[], &options, &bound, None) {
             Ok(c) => c,
             Err(e) => {
                 eprintln!("{path}: {e}");

@@ -189,6 +189,52 @@ fn principal_spread(chart: &[u32], normals: &[[f64; 3]], areas: &[f64]) -> [f64;
     x
 }
 
+/// Faces that must stay in one chart: the triangles of one polygon, whose
+/// corners would otherwise take UVs from two charts.
+struct Groups {
+    /// (F,) group id of every face.
+    group: Vec<u32>,
+    /// Faces of every group, by group id.
+    faces: Vec<Vec<u32>>,
+}
+
+impl Groups {
+    fn new(face_group: Option<&[u32]>, face_count: usize) -> Result<Groups, MeshError> {
+        let group: Vec<u32> = match face_group {
+            None => (0..face_count as u32).collect(),
+            Some(g) if g.len() == face_count => g.to_vec(),
+            Some(g) => {
+                return Err(MeshError::ShapeMismatch(format!("{face_count} faces but {} face groups", g.len())));
+            }
+        };
+        let mut ids: HashMap<u32, u32> = HashMap::new();
+        let mut faces: Vec<Vec<u32>> = Vec::new();
+        let dense: Vec<u32> = group
+            .iter()
+            .enumerate()
+            .map(|(f, g)| {
+                let next = ids.len() as u32;
+                let id = *ids.entry(*g).or_insert(next);
+                if id as usize == faces.len() {
+                    faces.push(Vec::new());
+                }
+                faces[id as usize].push(f as u32);
+                id
+            })
+            .collect();
+        Ok(Groups { group: dense, faces })
+    }
+
+    fn members(&self, f: u32) -> &[u32] {
+        &self.faces[self.group[f as usize] as usize]
+    }
+
+    /// Whether a chart holds faces of more than one group (can be split).
+    fn several(&self, chart: &[u32]) -> bool {
+        chart.iter().any(|&f| self.group[f as usize] != self.group[chart[0] as usize])
+    }
+}
+
 /// Splits a connected chart in two by its normals: two proxies (unit normals)
 /// start at the extremes of the normals' principal spread, and Lloyd
 /// iterations alternate region growing from one seed face per proxy (a face
@@ -197,7 +243,7 @@ fn principal_spread(chart: &[u32], normals: &[[f64; 3]], areas: &[f64]) -> [f64;
 /// proxy to its region's mean normal. Regions grow over `neighbours`, so both
 /// halves are connected. Returns the faces of the second half; empty when the
 /// chart cannot be split (a single face).
-fn split_by_normals(chart: &[u32], normals: &[[f64; 3]], areas: &[f64], neighbours: &[[Option<u32>; 3]], label: &[u32]) -> Vec<u32> {
+fn split_by_normals(chart: &[u32], normals: &[[f64; 3]], areas: &[f64], neighbours: &[[Option<u32>; 3]], label: &[u32], groups: &Groups) -> Vec<u32> {
     if chart.len() < 2 {
         return Vec::new();
     }
@@ -227,11 +273,16 @@ fn split_by_normals(chart: &[u32], normals: &[[f64; 3]], areas: &[f64], neighbou
             if region.contains_key(&f) {
                 continue;
             }
-            region.insert(f, r);
-            for g in neighbours[f as usize].iter().flatten() {
-                if label[*g as usize] == own && !region.contains_key(g) {
-                    heap.push(Reverse((cost(*g, proxies[r as usize]).to_bits(), order, r, *g)));
-                    order += 1;
+            // A face takes its whole group (the polygon it was cut from) along.
+            for &m in groups.members(f) {
+                region.insert(m, r);
+            }
+            for &m in groups.members(f) {
+                for g in neighbours[m as usize].iter().flatten() {
+                    if label[*g as usize] == own && !region.contains_key(g) {
+                        heap.push(Reverse((cost(*g, proxies[r as usize]).to_bits(), order, r, *g)));
+                        order += 1;
+                    }
                 }
             }
         }
@@ -262,8 +313,13 @@ fn split_by_normals(chart: &[u32], normals: &[[f64; 3]], areas: &[f64], neighbou
     }
     let second: Vec<u32> = chart.iter().copied().filter(|f| region.get(f) == Some(&1)).collect();
     if second.is_empty() || second.len() == chart.len() {
-        // Proxies collapsed onto one region: halve by growth order instead.
-        return chart[chart.len() / 2..].to_vec();
+        // Proxies collapsed onto one region: halve by face order instead,
+        // whole groups at a time.
+        let mut ids: Vec<u32> = chart.iter().map(|&f| groups.group[f as usize]).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        let upper: HashSet<u32> = ids[ids.len() / 2..].iter().copied().collect();
+        return chart.iter().copied().filter(|&f| upper.contains(&groups.group[f as usize])).collect();
     }
     second
 }
@@ -370,6 +426,7 @@ struct Search<'a> {
     normals: Vec<[f64; 3]>,
     areas: Vec<f64>,
     neighbours: Vec<[Option<u32>; 3]>,
+    groups: Groups,
     label: Vec<u32>,
     uv: Vec<[[f64; 2]; 3]>,
     /// Final report per label, for charts that passed or can never pass.
@@ -450,13 +507,13 @@ impl Search<'_> {
         let passes = chart_passes(&report, &self.uv, self.faces, &self.bound);
         // Only distortion, flips and overlap are mended by cutting; an island
         // the core refused for its topology keeps its error.
-        let splittable = report.faces.len() > 1
+        let splittable = self.groups.several(&report.faces)
             && matches!(report.error, None | Some(MeshError::NoFlipFreeMap { .. }) | Some(MeshError::CutFailed { .. }));
         if passes || !splittable {
             self.done.insert(chart, (report, passes));
             return;
         }
-        let second = split_by_normals(&report.faces, &self.normals, &self.areas, &self.neighbours, &self.label);
+        let second = split_by_normals(&report.faces, &self.normals, &self.areas, &self.neighbours, &self.label, &self.groups);
         self.relabel(&second);
         next_active.extend_from_slice(&report.faces);
     }
@@ -591,12 +648,65 @@ fn match_surface_area(positions: &[[f64; 3]], faces: &[[u32; 3]], chart: &[u32],
     }
 }
 
+/// Lays the unpinned charts out side by side in rows (tallest first), to the
+/// right of any pinned ones, so that the map is usable without a packer;
+/// Blender's packer (`bpy.ops.uv.pack_islands`) packs them tighter. A
+/// translation changes no chart's distortion.
+fn shelve(charts: &[(IslandReport, bool)], uv: &mut [[[f64; 2]; 3]]) {
+    let bounds = |r: &IslandReport, uv: &[[[f64; 2]; 3]]| {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in r.faces.iter().flat_map(|&f| uv[f as usize]) {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        (lo, hi)
+    };
+    let pinned_right = charts.iter().filter(|(r, _)| r.pins > 0).map(|(r, _)| bounds(r, uv).1[0]).fold(f64::NEG_INFINITY, f64::max);
+    let mut free: Vec<(&IslandReport, [f64; 2], [f64; 2])> = charts
+        .iter()
+        .filter(|(r, _)| r.error.is_none() && r.pins == 0)
+        .map(|(r, _)| {
+            let (lo, hi) = bounds(r, uv);
+            (r, lo, hi)
+        })
+        .filter(|(_, lo, hi)| lo.iter().chain(hi).all(|x| x.is_finite()))
+        .collect();
+    if free.is_empty() {
+        return;
+    }
+    free.sort_by(|a, b| (b.2[1] - b.1[1]).partial_cmp(&(a.2[1] - a.1[1])).unwrap().then(a.0.faces[0].cmp(&b.0.faces[0])));
+    let area: f64 = free.iter().map(|(_, lo, hi)| (hi[0] - lo[0]) * (hi[1] - lo[1])).sum();
+    let gap = 0.02 * area.sqrt();
+    let width = (1.2 * area.sqrt()).max(free.iter().map(|(_, lo, hi)| hi[0] - lo[0]).fold(0.0, f64::max));
+    let x0 = if pinned_right.is_finite() { pinned_right + gap } else { 0.0 };
+    let (mut x, mut y, mut row_height) = (x0, 0.0, 0.0);
+    for (r, lo, hi) in free {
+        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+        if x > x0 && x + w > x0 + width {
+            x = x0;
+            y += row_height + gap;
+            row_height = 0.0;
+        }
+        let shift = [x - lo[0], y - lo[1]];
+        for &f in &r.faces {
+            for p in uv[f as usize].iter_mut() {
+                *p = [p[0] + shift[0], p[1] + shift[1]];
+            }
+        }
+        x += w + gap;
+        row_height = f64::max(row_height, h);
+    }
+}
+
 /// Unwraps `faces` (F×3 over `positions` V×3, the user's `seams` S×2 and
 /// `pins` held exactly) with ARAP++ as charts that each meet `bound`: L²
 /// stretch at most `bound.l2_stretch`, no flipped face, not mirrored, and no
 /// overlap (a chart's UV boundary never crosses itself, so its map is
 /// one-to-one). Closed and higher-genus charts are cut by the automatic cut
-/// (`options.auto_cut` is implied).
+/// (`options.auto_cut` is implied). `face_group` (F,), if given, keeps faces
+/// with the same id in one chart: pass the polygon each triangle comes from.
 ///
 /// Returns `Err` for the input no chart could survive, as [`unwrap`] does.
 pub fn unwrap_charts(
@@ -606,9 +716,11 @@ pub fn unwrap_charts(
     pins: &[Pin],
     options: &Options,
     bound: &ChartBound,
+    face_group: Option<&[u32]>,
 ) -> Result<Charts, MeshError> {
     let start = Instant::now();
     bound.validate()?;
+    let groups = Groups::new(face_group, faces.len())?;
     let (normals, areas) = face_frames(positions, faces);
     let user: HashSet<(u32, u32)> = seams.iter().map(|s| edge_key(s[0], s[1])).collect();
     let neighbours = face_neighbours(faces, &user);
@@ -622,6 +734,7 @@ pub fn unwrap_charts(
         normals,
         areas,
         neighbours,
+        groups,
         label: vec![0; faces.len()],
         uv: vec![[[0.0; 2]; 3]; faces.len()],
         done: HashMap::new(),
@@ -659,6 +772,7 @@ pub fn unwrap_charts(
     for (r, _) in charts.iter().filter(|(r, _)| r.error.is_none() && r.pins == 0) {
         match_surface_area(positions, faces, &r.faces, &mut uv);
     }
+    shelve(&charts, &mut uv);
     for (r, _) in charts.iter().filter(|(r, _)| r.error.is_some()) {
         for &f in &r.faces {
             uv[f as usize] = [[0.0; 2]; 3];

@@ -373,7 +373,8 @@ fn unwrap<'py>(
 /// seams the charts add.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, seams, pin_ids, pin_uv, *, weights, fitting, global_system, initial_map, holes,
-                    max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, no_flip, chart_l2, chart_area))]
+                    max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, no_flip, chart_l2, chart_area,
+                    face_groups))]
 #[allow(clippy::too_many_arguments)]
 fn unwrap_charts<'py>(
     py: Python<'py>,
@@ -395,7 +396,12 @@ fn unwrap_charts<'py>(
     no_flip: bool,
     chart_l2: f64,
     chart_area: Option<f64>,
+    face_groups: Option<PyReadonlyArray1<'py, u32>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let face_groups = match &face_groups {
+        Some(g) => Some(g.as_slice().map_err(|e| input_error(py, format!("face_groups: {e}")))?),
+        None => None,
+    };
     let opts = options(
         weights, fitting, global_system, initial_map, holes, max_iterations, tolerance, stretch_theta, fixed_vertex,
         max_restarts, true, no_flip,
@@ -414,7 +420,7 @@ fn unwrap_charts<'py>(
             Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices"))
         })?;
         let pins = pins_vec(pin_ids, pin_uv)?;
-        Ok(core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound)?)
+        Ok(core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups)?)
     })?;
     let d = unwrap_dict(py, &charts.unwrap)?;
     d.set_item("face_chart", PyArray1::from_slice(py, &charts.face_chart))?;
