@@ -37,7 +37,8 @@ HOLE_ITEMS = (
 # Options shared by the operator and the add-on preferences (whose values are the defaults).
 OPTION_NAMES = (
     "weights", "fitting", "initial_map", "iterations", "tolerance", "use_stretch", "stretch_theta",
-    "holes", "auto_cut", "no_flip", "pack_islands", "margin", "pack_shape", "correct_aspect",
+    "holes", "auto_cut", "auto_seams", "chart_l2_bound", "chart_area_bound", "no_flip", "pack_islands",
+    "margin", "pack_shape", "correct_aspect",
 )
 
 
@@ -61,6 +62,16 @@ def _option_props():
                            description="How islands with several boundary loops are flattened"),
         auto_cut=BoolProperty(name="Auto-Cut", default=False,
                               description="Cut closed islands open instead of skipping them"),
+        auto_seams=BoolProperty(
+            name="Auto Seams", default=False,
+            description="Cut closed islands, and islands that would stretch too much, into charts that each stay "
+                        "within the bounds, flip-free and overlap-free; the cuts are marked as seams"),
+        chart_l2_bound=FloatProperty(
+            name="Max Stretch", default=1.1, min=1.0, soft_max=2.0, precision=3,
+            description="Auto Seams: largest L2 stretch of a chart (1 is no stretch)"),
+        chart_area_bound=FloatProperty(
+            name="Max Area Distortion", default=0.07, min=0.0, soft_max=0.5, precision=3,
+            description="Auto Seams: largest area distortion of a chart (0 keeps every face's area share)"),
         no_flip=BoolProperty(name="No Flip", default=True,
                              description="Guarantee no flipped faces"),
         pack_islands=BoolProperty(name="Pack Islands", default=True,
@@ -155,6 +166,8 @@ class UV_OT_arappp_unwrap(Operator):
             holes=self.holes,
             auto_cut=self.auto_cut,
             no_flip=self.no_flip,
+            **(dict(auto_seams=True, chart_l2_bound=self.chart_l2_bound, chart_area_bound=self.chart_area_bound)
+               if self.auto_seams else {}),
         )
 
     def draw(self, _context):
@@ -174,6 +187,11 @@ class UV_OT_arappp_unwrap(Operator):
         sub.prop(self, "stretch_theta")
         col.prop(self, "holes")
         col.prop(self, "auto_cut")
+        col.prop(self, "auto_seams")
+        sub = col.column()
+        sub.active = self.auto_seams
+        sub.prop(self, "chart_l2_bound")
+        sub.prop(self, "chart_area_bound")
         col.prop(self, "no_flip")
         col.prop(self, "pack_islands")
         sub = col.column()
@@ -280,6 +298,8 @@ class UV_OT_arappp_unwrap(Operator):
         wrote = []
         for ob, bm, uv_layer, mesh, ok in written:
             wrote.append(unwrap_core.write_uvs(ok, bm, uv_layer, mesh) if ok else None)
+            # Auto Seams' cuts become the mesh's seams, for the artist to see, edit and re-unwrap.
+            unwrap_core.mark_seams(bm, [e for isl in ok for e in isl.chart_seams])
             bmesh.update_edit_mesh(ob.data, loop_triangles=False, destructive=False)
 
         if self.pack_islands and any(ok for *_, ok in written):
@@ -393,12 +413,16 @@ class UV_OT_arappp_unwrap(Operator):
                 if key in weighted and weighted[key][1]:
                     parts.append("{} {:.3g}".format(label, weighted[key][0] / weighted[key][1]))
         parts.append("{} flipped".format(flipped))
+        overlapping = [(ob, island) for ob, _bm, _uvl, _mesh, ok in written for island in ok if island.overlaps]
+        if overlapping:
+            parts.append("{} overlapping".format(len(overlapping)))
         if failed:
             parts.append("{} skipped".format(len(failed)))
         # Kept for scripts (the batch tool, tests) that want numbers rather than the status text.
         global last_summary
         last_summary = dict(
             islands=n_ok, faces=n_faces, triangles=n_tris, seconds=seconds, flipped=flipped,
+            overlapping=len(overlapping), charts=sum(isl.charts for *_, ok in written for isl in ok),
             finite=finite, failed=[(ob.name, len(isl.faces), isl.error) for ob, _bm, _uvl, isl in failed],
             # Blender face indices of the failed islands, per object: the batch tool measures and
             # reports the other faces only.
@@ -414,6 +438,10 @@ class UV_OT_arappp_unwrap(Operator):
             if island.internal_error:
                 self.report({'ERROR'}, "ARAP++: solver error, kept old UVs of {} on \"{}\": {}".format(
                     island.describe(), ob.name, island.error))
+        for ob, island in overlapping[:10]:
+            self.report({'WARNING'}, "ARAP++: {} on \"{}\" overlaps itself ({} crossing{} of its UV boundary); "
+                        "add seams there or use Auto Seams".format(island.describe(), ob.name, island.overlaps,
+                                                                    "" if island.overlaps == 1 else "s"))
         limit = 10
         plain = [(ob, island) for ob, _bm, _uvl, island in failed if not island.internal_error]
         for ob, island in plain[:limit]:

@@ -20,7 +20,7 @@ class Island:
     """One UV island: selected faces connected across non-seam edges."""
 
     __slots__ = ("obj_name", "faces", "error", "corners", "uv", "lo", "hi", "tri_corners", "metrics",
-                 "has_pins", "tri_count", "index", "internal_error")
+                 "has_pins", "tri_count", "index", "internal_error", "overlaps", "charts", "chart_seams")
 
     def __init__(self, obj_name, faces, index=0):
         self.obj_name = obj_name
@@ -43,6 +43,11 @@ class Island:
         self.metrics = None
         self.has_pins = False
         self.tri_count = 0
+        # Crossings of the island's UV boundary: > 0 means two places of the surface share texels.
+        self.overlaps = 0
+        # Auto Seams: the charts the island was cut into, and the cuts as Blender vertex pairs.
+        self.charts = 1
+        self.chart_seams = []
 
     def describe(self):
         """"island 2 (16 faces, e.g. face 5)": face indices are Blender's, as the user sees them."""
@@ -526,6 +531,10 @@ def unwrap_island(arappp, island, mesh, options):
     def blender_indices(msg):
         return _to_blender_indices(msg, verts, mesh.face_of_corner[tri_corners[:, 0]])
 
+    extra = {}
+    if options.get("auto_seams"):
+        # Triangles of one polygon stay in one chart, or its corners would take UVs from two charts.
+        extra["face_groups"] = mesh.face_of_corner[tri_corners[:, 0]]
     try:
         result = arappp.unwrap(
             V, T,
@@ -533,6 +542,7 @@ def unwrap_island(arappp, island, mesh, options):
             pins=pins or None,
             on_island_error="keep",
             **options,
+            **extra,
         )
     except (ValueError, RuntimeError, ArithmeticError, TypeError) as ex:
         # MeshError is a ValueError; anything the solver rejects stays a per-island problem.
@@ -574,6 +584,22 @@ def unwrap_island(arappp, island, mesh, options):
     island.lo, island.hi = _bounds(uv)
     island.tri_corners = tri_corners
     island.metrics = dict(getattr(result, "metrics", None) or {})
+    island.overlaps = sum(o.crossings for o in arappp.overlaps(T, result.uv).overlapping)
+    charts = getattr(result, "charts", None)
+    if charts is not None:
+        island.charts = len(result.islands)
+        island.chart_seams = [(int(a), int(b)) for a, b in verts[np.asarray(charts.seams, dtype=np.int64)].tolist()]
+
+
+def mark_seams(bm, vertex_pairs):
+    """Marks the edges between Blender vertex pairs as seams (pairs that are no edge are skipped)."""
+    if not vertex_pairs:
+        return
+    bm.verts.ensure_lookup_table()
+    for a, b in vertex_pairs:
+        edge = bm.edges.get((bm.verts[a], bm.verts[b]))
+        if edge is not None:
+            edge.seam = True
 
 
 def _bounds(uv):
