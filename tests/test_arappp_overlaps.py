@@ -159,3 +159,15 @@ def test_grid_search_agrees_with_all_pairs_on_auto_cut_real_meshes(shared_mesh, 
     count, want = _reference(f, r.uv)
     assert o.island_count == count
     assert {x.island: x.crossings for x in o.overlapping} == want
+
+
+def test_seams_are_the_edges_where_uvs_disagree():
+    v, f = grid(6, 6)
+    uv = v[f][:, :, :2].copy()
+    right = uv[:, :, 0].min(axis=1) >= 0.5 - 1e-12
+    uv[right, :, 0] += 2.0
+    seams = arappp.overlaps(f, uv).seams
+    # The column x = 0.5 of a 6 × 6 grid: six edges, each between the two halves.
+    assert seams.shape == (6, 2)
+    assert np.allclose(v[seams][:, :, 0], 0.5)
+    assert arappp.overlaps(f, v[f][:, :, :2]).seams.shape == (0, 2)

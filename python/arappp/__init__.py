@@ -123,6 +123,8 @@ class Overlaps:
     """(F,) island id of every face."""
     island_count: int
     overlapping: list[IslandOverlap]
+    seams: np.ndarray
+    """(S, 2) the map's seams: mesh edges of two faces whose UVs disagree across them (vertex pairs)."""
 
 
 class IterationRecord(Metrics):
@@ -557,7 +559,7 @@ def distortion(vertices: npt.ArrayLike, faces: npt.ArrayLike, uv: npt.ArrayLike)
     u = np.ascontiguousarray(u, dtype=np.float64)
     measured: dict = _arappp.distortion(v, f, u)
     corner_uv = u if u.ndim == 3 else np.ascontiguousarray(u[f.astype(np.int64)])
-    _, count, overlapping = _arappp.overlaps(v.shape[0], f, corner_uv)
+    _, count, overlapping, _ = _arappp.overlaps(v.shape[0], f, corner_uv)
     measured["uv_islands"] = count
     measured["overlapping_islands"] = len(overlapping)
     return measured  # type: ignore[return-value]
@@ -577,8 +579,8 @@ def overlaps(faces: npt.ArrayLike, uv: npt.ArrayLike) -> Overlaps:
 
     Returns:
         :class:`Overlaps`: the islands (faces joined across edges whose UVs
-        agree at both ends) and the overlapping ones, each with an example
-        pair of crossing edges.
+        agree at both ends), the overlapping ones, each with an example
+        pair of crossing edges, and the map's seams.
     """
     f = _indices(faces, "faces", 3)
     u = _as_array(uv, "uv")
@@ -587,7 +589,7 @@ def overlaps(faces: npt.ArrayLike, uv: npt.ArrayLike) -> Overlaps:
     if u.dtype.kind not in "fiu" or u.ndim != 3 or u.shape[1:] != (3, 2):
         raise _input_error(f"uv must be numbers of shape (F, 3, 2), got {u.dtype} {u.shape}")
     vertex_count = int(f.max()) + 1 if f.size else 0
-    face_island, count, found = _arappp.overlaps(vertex_count, f, np.ascontiguousarray(u, dtype=np.float64))
+    face_island, count, found, seams = _arappp.overlaps(vertex_count, f, np.ascontiguousarray(u, dtype=np.float64))
     return Overlaps(
         face_island=face_island,
         island_count=count,
@@ -595,6 +597,7 @@ def overlaps(faces: npt.ArrayLike, uv: npt.ArrayLike) -> Overlaps:
             IslandOverlap(island=i, crossings=c, example_edges=(tuple(e[0]), tuple(e[1])))  # type: ignore[arg-type]
             for i, c, e in found
         ],
+        seams=seams,
     )
 
 

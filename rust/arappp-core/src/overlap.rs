@@ -54,6 +54,9 @@ pub struct Overlaps {
     pub islands: UvIslands,
     /// The islands whose boundary crosses itself, by island id.
     pub overlapping: Vec<IslandOverlap>,
+    /// The map's seams: mesh edges of exactly two faces whose UVs disagree
+    /// across them, as vertex pairs (smaller id first), sorted.
+    pub seams: Vec<[u32; 2]>,
 }
 
 fn find(parent: &mut [u32], mut x: u32) -> u32 {
@@ -147,23 +150,30 @@ fn check_input(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> Result<(), Me
 /// size). An edge of three or more faces joins nothing.
 pub fn uv_islands(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> Result<UvIslands, MeshError> {
     check_input(faces, corner_uv)?;
-    let (islands, _) = islands_and_boundary(faces, corner_uv);
+    let (islands, _, _) = islands_and_boundary(faces, corner_uv);
     Ok(islands)
 }
 
-/// The islands, and for every half-edge whether it lies on its island's UV
-/// boundary (is joined to no other half-edge).
-fn islands_and_boundary(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> (UvIslands, Vec<bool>) {
+/// The islands, for every half-edge whether it lies on its island's UV
+/// boundary (is joined to no other half-edge), and the seams.
+fn islands_and_boundary(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> (UvIslands, Vec<bool>, Vec<[u32; 2]>) {
     let tol = weld_tolerance(corner_uv);
     let (keyed, starts) = edge_groups(faces);
     let mut parent: Vec<u32> = (0..faces.len() as u32).collect();
     let mut on_boundary = vec![true; faces.len() * 3];
+    let mut seams = Vec::new();
     for w in starts.windows(2) {
         if w[1] - w[0] != 2 {
             continue;
         }
         let (h, k) = (keyed[w[0]].1, keyed[w[0] + 1].1);
-        if h / 3 != k / 3 && uv_continuous(faces, corner_uv, h, k, tol) {
+        if h / 3 == k / 3 {
+            continue;
+        }
+        if !uv_continuous(faces, corner_uv, h, k, tol) {
+            let key = keyed[w[0]].0;
+            seams.push([(key >> 32) as u32, key as u32]);
+        } else {
             on_boundary[h as usize] = false;
             on_boundary[k as usize] = false;
             let (a, b) = (find(&mut parent, h / 3), find(&mut parent, k / 3));
@@ -183,7 +193,7 @@ fn islands_and_boundary(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> (UvI
         }
         face_island[f] = label[root];
     }
-    (UvIslands { face_island, count: count as usize }, on_boundary)
+    (UvIslands { face_island, count: count as usize }, on_boundary, seams)
 }
 
 /// Twice the signed area of (a, b, c).
@@ -290,7 +300,7 @@ fn boundary_crossings(segments: &[([f64; 2], [f64; 2], [u32; 2])]) -> (usize, Op
 /// in parallel, and the result does not depend on thread scheduling.
 pub fn overlaps(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> Result<Overlaps, MeshError> {
     check_input(faces, corner_uv)?;
-    let (islands, on_boundary) = islands_and_boundary(faces, corner_uv);
+    let (islands, on_boundary, seams) = islands_and_boundary(faces, corner_uv);
     let mut segments: Vec<Vec<([f64; 2], [f64; 2], [u32; 2])>> = vec![Vec::new(); islands.count];
     for (h, _) in on_boundary.iter().enumerate().filter(|(_, &b)| b) {
         let (f, c) = (h / 3, h % 3);
@@ -306,7 +316,7 @@ pub fn overlaps(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> Result<Overl
             (crossings, example) => Some(IslandOverlap { island, crossings, example_edges: example.unwrap_or_default() }),
         })
         .collect();
-    Ok(Overlaps { islands, overlapping })
+    Ok(Overlaps { islands, overlapping, seams })
 }
 
 #[cfg(test)]
@@ -350,6 +360,8 @@ mod tests {
         let o = overlaps(&faces, &uv).unwrap();
         assert_eq!(o.islands.count, 2);
         assert!(o.overlapping.is_empty(), "two islands far apart do not overlap");
+        // The column x = 0.5 of the 4×4 grid: four edges between the halves.
+        assert_eq!(o.seams.len(), 4);
     }
 
     #[test]

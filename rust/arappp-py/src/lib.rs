@@ -555,16 +555,18 @@ fn distortion<'py>(
     metrics_dict(py, &metrics)
 }
 
+type OverlapTuple<'py> = (Bound<'py, PyArray1<u32>>, usize, Vec<(usize, usize, [[u32; 2]; 2])>, Bound<'py, numpy::PyArray2<u32>>);
+
 /// Native entry point behind `arappp.overlaps`: the UV islands of per-corner
-/// `uv` (F, 3, 2) and those whose boundary crosses itself, as
-/// (face_island (F,), island count, [(island, crossings, ((a, b), (c, d)))]).
+/// `uv` (F, 3, 2), those whose boundary crosses itself and the map's seams, as
+/// (face_island (F,), island count, [(island, crossings, ((a, b), (c, d)))], seams (S, 2)).
 #[pyfunction]
 fn overlaps<'py>(
     py: Python<'py>,
     vertex_count: usize,
     faces: Indices<'py>,
     uv: PyReadonlyArray3<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray1<u32>>, usize, Vec<(usize, usize, [[u32; 2]; 2])>)> {
+) -> PyResult<OverlapTuple<'py>> {
     let face_rows = faces.rows::<3>("faces")?;
     let shape = uv.shape();
     if shape[1] != 3 || shape[2] != 2 {
@@ -578,7 +580,8 @@ fn overlaps<'py>(
         Ok(core::overlaps(&faces, corner_uv)?)
     })?;
     let islands = found.overlapping.iter().map(|o| (o.island, o.crossings, o.example_edges)).collect();
-    Ok((PyArray1::from_vec(py, found.islands.face_island), found.islands.count, islands))
+    let seams = PyArray1::from_slice(py, found.seams.as_flattened()).reshape([found.seams.len(), 2])?;
+    Ok((PyArray1::from_vec(py, found.islands.face_island), found.islands.count, islands, seams))
 }
 
 /// A 1-D index array as the Python half hands it over: int32 and uint32 are
