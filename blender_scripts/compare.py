@@ -131,6 +131,40 @@ def run_mesh(mesh):
     return rows
 
 
+# ---- Auto Seams on closed models -----------------------------------------------------------------
+
+AUTO_SEAMS_METHODS = ("ARAP++ Auto Seams", "ARAP++ auto_cut (one chart)", "xatlas", "Smart UV Project")
+
+
+def auto_seams_rows(mesh):
+    """Each way to unwrap a closed model without an artist's seams, measured alike: charts, distortion,
+    overlap, mirroring, seam length and seconds."""
+    import arappp
+    V, F = mesh.V, mesh.F
+    ob = cl.bpy_object(mesh.name, V, F)
+
+    def api(**opts):
+        def go():
+            r, sec = cl.run_arappp(V, F, **opts)
+            return r.uv, sec, "{} chart(s)".format(len(r.islands))
+        return go
+
+    runs = {"ARAP++ Auto Seams": api(auto_seams=True), "ARAP++ auto_cut (one chart)": api(auto_cut=True),
+            "xatlas": lambda: cl.run_xatlas(V, F) + ("",), "Smart UV Project": lambda: cl.smart_project(ob, F) + ("",)}
+    rows = []
+    for method in AUTO_SEAMS_METHODS:
+        try:
+            uv, sec, note = runs[method]()
+            row = Row(method=method, seconds=sec, note=note, **cl.measure(V, F, uv), **cl.chart_report(V, F, uv))
+        except Exception as ex:
+            row = Row(method=method, error="{}: {}".format(type(ex).__name__, str(ex).splitlines()[0][:200]))
+        rows.append(row)
+        log("  {:<30} {}".format(method, row.get("error") or "{charts} charts area {area:.4f} L2 max {max_chart_l2:.3f} "
+                                 "overlapping {overlapping} mirrored {mirrored} seams {seam_length:.2f} {seconds:.2f}s"
+                                 .format(**row)))
+    return rows
+
+
 # ---- the paper's tables --------------------------------------------------------------------------
 
 def paper_table1(meshes):
@@ -339,6 +373,14 @@ def main(argv=None):
         rows = run_mesh(mesh)
         results.append((mesh, rows))
 
+    auto_seams = []
+    for mesh in cl.closed_meshes():
+        if args.only and mesh.name not in args.only:
+            continue
+        log("auto seams: {} (V={}, F={})".format(mesh.name, len(mesh.V), len(mesh.F)))
+        cl.clear_scene()
+        auto_seams.append(dict(mesh=mesh.name, faces=len(mesh.F), note=mesh.note, rows=auto_seams_rows(mesh)))
+
     by_name = {m.name: m for m, _ in results}
     log("paper tables")
     t1 = paper_table1([by_name[n] for n in TABLE1_MESHES if n in by_name])
@@ -359,7 +401,8 @@ def main(argv=None):
         meshes=[dict(mesh=m.name, vertices=len(m.V), faces=len(m.F), boundary_loops=m.boundary_loops, note=m.note,
                      planar=is_planar(m.V), layout=m.name in layout_names,
                      rows=[{k: v for k, v in r.items() if k != "uv"} for r in rows]) for m, rows in results],
-        paper_table1=t1, paper_table2=t2)
+        paper_table1=t1, paper_table2=t2, auto_seams=auto_seams,
+        auto_seams_bounds=dict(l2=arappp.DEFAULT_CHART_L2_BOUND, area=arappp.DEFAULT_CHART_AREA_BOUND))
     data["seconds"] = time.perf_counter() - t_start
     data = json.loads(json.dumps(data, default=_plain))  # the report reads exactly what results.json holds
     out.mkdir(parents=True, exist_ok=True)

@@ -124,6 +124,62 @@ def shared_meshes(folder=SHARED_MESHES):
     return out
 
 
+def closed_meshes(folder=SHARED_MESHES / "real"):
+    """The closed production-style models of ../shared/meshes/real (when present) and a generated torus:
+    the meshes Auto Seams is measured on."""
+    out = []
+    if Path(folder).is_dir():
+        for p in sorted(Path(folder).iterdir()):
+            if p.suffix.lower() == ".obj":
+                V, F = read_obj(p)
+                out.append(Mesh(p.stem, V, F, source=str(p), note="closed model, no seams"))
+    n_major, n_minor = 64, 20
+    i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
+    u, w = 2 * np.pi * i.ravel() / n_major, 2 * np.pi * j.ravel() / n_minor
+    V = np.column_stack([(1 + 0.35 * np.cos(w)) * np.cos(u), (1 + 0.35 * np.cos(w)) * np.sin(u), 0.35 * np.sin(w)])
+    a, b = i.ravel(), j.ravel()
+    idx = lambda x, y: (x % n_major) * n_minor + (y % n_minor)  # noqa: E731
+    F = np.concatenate([np.column_stack([idx(a, b), idx(a + 1, b), idx(a + 1, b + 1)]),
+                        np.column_stack([idx(a, b), idx(a + 1, b + 1), idx(a, b + 1)])]).astype(np.int64)
+    out.append(Mesh("gen_torus", V, F, source="generated", note="closed genus 1, generated"))
+    return out
+
+
+def seam_length(V, F, uv):
+    """Total 3D length of a per-corner UV map's seams (arappp.overlaps: edges whose UVs disagree)."""
+    import arappp
+    s = arappp.overlaps(F, uv).seams.astype(np.int64)
+    return float(np.linalg.norm(V[s[:, 0]] - V[s[:, 1]], axis=1).sum()) if len(s) else 0.0
+
+
+def chart_report(V, F, uv):
+    """Per-chart figures of any per-corner map: charts, the largest chart L2, overlapping and mirrored
+    charts, seam length (relative to sqrt of the surface area, so meshes of any size compare)."""
+    import arappp
+    o = arappp.overlaps(F, uv)
+    lab = o.face_island
+    worst = 0.0
+    for k in range(o.island_count):
+        sel = lab == k
+        if sel.sum():
+            m = arappp.distortion(V, F[sel], uv[sel])
+            worst = max(worst, float(m["l2_stretch"]))
+    cf = chart_flips(F, uv, lab)
+    return dict(charts=int(o.island_count), max_chart_l2=worst, overlapping=len(o.overlapping),
+                mirrored=cf["mirrored_charts"], folds=cf["folds"],
+                seam_length=seam_length(V, F, uv) / float(np.sqrt(_areas3d(V, F).sum())))
+
+
+def smart_project(ob, F):
+    """Blender's Smart UV Project at its defaults except margin 0; returns (per-corner UVs, seconds)."""
+    import bpy
+    edit_all(ob)
+    t = time.perf_counter()
+    bpy.ops.uv.smart_project(island_margin=0.0)
+    sec = time.perf_counter() - t
+    return read_loop_uvs(ob, F), sec
+
+
 def heightfield(n, kind="bumps", holes=False):
     """An n x n-vertex grid over [-1, 1]^2 lifted by a height function; arappp-independent.
 

@@ -398,6 +398,60 @@ def per_mesh_section(data):
     return lines
 
 
+def auto_seams_section(data):
+    """Auto Seams against xatlas and Smart UV Project on closed models, with each goal checked on this
+    run's figures: charts at most a third of xatlas's, seam length and time at most xatlas's, area at
+    most 1.5x xatlas's, and every chart within the bound, unfolded, unmirrored and overlap-free."""
+    runs = data.get("auto_seams") or []
+    lines = ["## Auto Seams on closed models", ""]
+    if not runs:
+        return lines + ["No closed model was run (this section runs on ../shared/meshes/real and a generated "
+                        "torus; none was selected).", ""]
+    b = data.get("auto_seams_bounds") or {}
+    lines += ["Chart bound: L2 stretch at most {} and area distortion at most {} per chart. Seam length is "
+              "divided by the square root of the surface area.".format(b.get("l2", "-"), b.get("area", "-")), "",
+              "| mesh | faces | method | charts | area | angle | max chart L2 | overlapping | mirrored | "
+              "seam length | s |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    misses = []
+    for run in runs:
+        rows = {r["method"]: r for r in run["rows"]}
+        for r in run["rows"]:
+            if "error" in r:
+                lines.append("| {} | {} | {} | failed: {} |  |  |  |  |  |  |  |".format(
+                    run["mesh"], run["faces"], r["method"], r["error"]))
+                continue
+            lines.append("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2f} | {} |".format(
+                run["mesh"], run["faces"], r["method"], r["charts"], f4(r["area"]), f4(r["angle"]),
+                f3(r["max_chart_l2"]), r["overlapping"], r["mirrored"], r["seam_length"], fsec(r["seconds"])))
+        ours, xa = rows.get("ARAP++ Auto Seams"), rows.get("xatlas")
+        if ours is None or "error" in ours:
+            misses.append("{}: Auto Seams failed ({})".format(run["mesh"], (ours or {}).get("error", "not run")))
+            continue
+        bad = []
+        if ours["overlapping"] or ours["mirrored"] or ours["flipped"]:
+            bad.append("{} overlapping, {} mirrored charts, {} flipped faces".format(
+                ours["overlapping"], ours["mirrored"], ours["flipped"]))
+        if b.get("l2") is not None and ours["max_chart_l2"] > b["l2"] + 1e-9:
+            bad.append("a chart's L2 is {:.4f}, over the bound {}".format(ours["max_chart_l2"], b["l2"]))
+        if xa is not None and "error" not in xa:
+            if 3 * ours["charts"] > xa["charts"]:
+                bad.append("{} charts, more than a third of xatlas's {}".format(ours["charts"], xa["charts"]))
+            if ours["seam_length"] > xa["seam_length"]:
+                bad.append("seam length {:.2f} over xatlas's {:.2f}".format(ours["seam_length"], xa["seam_length"]))
+            if ours["area"] > 1.5 * xa["area"]:
+                bad.append("area {} over 1.5x xatlas's {}".format(f4(ours["area"]), f4(xa["area"])))
+            if ours["seconds"] > xa["seconds"]:
+                bad.append("{:.2f} s against xatlas's {:.2f} s".format(ours["seconds"], xa["seconds"]))
+        if bad:
+            misses.append("{}: {}".format(run["mesh"], "; ".join(bad)))
+    lines.append("")
+    if misses:
+        lines += ["Where Auto Seams misses a goal in this run:", ""] + ["- " + m for m in misses]
+    else:
+        lines.append("Auto Seams met every goal on every model of this run.")
+    return lines + [""]
+
+
 def build_report(data):
     """The whole report.md text for one run's results (the dict written to results.json)."""
     md = []
@@ -409,6 +463,7 @@ def build_report(data):
     md += table2_section(data)
     md += table3_section(data)
     md += table4_section(data)
+    md += auto_seams_section(data)
     md += per_mesh_section(data)
     md += ["## Plots", "", "![trade-off](tradeoff.png)", ""]
     if data.get("seconds") is not None:

@@ -152,3 +152,34 @@ def test_a_loss_at_rounding_level_shows_digits_that_differ():
     flat = mesh("flat", 2.31e-6, (1.46e-6, 1.49e-6, 0.5, 0.5))
     md = cr.build_report(results([flat]))
     assert "higher on **flat** (2.310e-06 against 1.460e-06)" in md
+
+
+def chart_row(method, charts, area, seam, seconds, overlapping=0, mirrored=0, l2max=1.05):
+    return dict(method=method, charts=charts, area=area, angle=0.05, l2_stretch=1.01, flipped=0, finite=True,
+                max_chart_l2=l2max, overlapping=overlapping, mirrored=mirrored, seam_length=seam, seconds=seconds,
+                note="")
+
+
+def test_auto_seams_section_names_each_goal_missed_and_only_those():
+    data = results([mesh("m", 0.1, (0.2, 0.2, 0.2, 0.2))])
+    data["auto_seams_bounds"] = dict(l2=1.1, area=0.07)
+    data["auto_seams"] = [
+        dict(mesh="good", faces=1000, note="", rows=[chart_row("ARAP++ Auto Seams", 5, 0.04, 9.0, 0.2),
+                                                     chart_row("xatlas", 30, 0.05, 12.0, 0.4)]),
+        dict(mesh="slow_and_many", faces=1000, note="", rows=[chart_row("ARAP++ Auto Seams", 12, 0.04, 9.0, 2.0),
+                                                              chart_row("xatlas", 30, 0.02, 12.0, 0.4)]),
+    ]
+    text = "\n".join(cr.auto_seams_section(data))
+    misses = text.split("Where Auto Seams misses a goal in this run:")[1]
+    assert "good" not in misses
+    assert "slow_and_many" in misses
+    assert "12 charts, more than a third of xatlas's 30" in misses
+    assert "area 0.0400 over 1.5x xatlas's 0.0200" in misses
+    assert "2.00 s against xatlas's 0.40 s" in misses
+    assert "met every goal" not in text
+
+
+def test_auto_seams_section_says_why_it_is_empty():
+    data = results([])
+    text = "\n".join(cr.auto_seams_section(data))
+    assert "No closed model was run" in text
