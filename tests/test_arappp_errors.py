@@ -74,6 +74,8 @@ class TestEveryMethod:
 
     @pytest.mark.parametrize("rotate", [False, True], ids=["same", "rotated"])
     def test_duplicate_face(self, fn, rotate):
+        if fn is arappp.unwrap:
+            pytest.skip("unwrap sets duplicates apart as islands of their own: TestLocalDefects")
         v, f = small()
         dup = f[4:5, [1, 2, 0]] if rotate else f[4:5]
         raises_mesh_error(fn, v, np.vstack([f, dup]), "faces 4 and 18 are duplicates", "DuplicateFace")
@@ -150,6 +152,21 @@ class TestUnwrapIslands:
         assert np.ptp(result.uv[: len(fg)], axis=(0, 1)).min() > 0.5  # the good island really got UVs
         with pytest.raises(arappp.MeshError, match=r"island 1 \(128 faces\)"):
             arappp.unwrap(v, f)
+
+    def test_every_island_failed_has_no_metrics(self, closed_sphere):
+        result = arappp.unwrap(*closed_sphere, on_island_error="keep")
+        assert not any(i.ok for i in result.islands)
+        # No figure rather than zeros, which would read as a perfect map.
+        assert result.metrics is None
+        assert result.unwrapped_faces == 0
+        assert "metrics=None" in repr(result)
+
+    def test_partial_failure_counts_the_faces_measured(self, closed_sphere):
+        vs, fs = closed_sphere
+        vg, fg = grid(5, 5)
+        result = arappp.unwrap(np.vstack([vg, vs + [3, 0, 0]]), np.vstack([fg, fs + len(vg)]), on_island_error="keep")
+        assert result.unwrapped_faces == len(fg)
+        assert result.metrics == arappp.distortion(vg, fg, result.uv[: len(fg)])
 
     def test_seam_that_is_not_an_edge(self):
         v, f = small()
@@ -248,3 +265,37 @@ class TestDistortion:
         f = np.vstack([f, [[0, 1, 30]]])
         raises_mesh_error(arappp.distortion, v, f, uv=np.zeros((19, 3, 2)), pattern="face 18 refers to vertex 30", kind="IndexOutOfRange")
         raises_mesh_error(arappp.distortion, v, f, uv=np.zeros((16, 2)), pattern="face 18 refers to vertex 30", kind="IndexOutOfRange")
+
+
+class TestLocalDefects:
+    """A defect local to a few faces costs at most those faces' island, never the mesh."""
+
+    @pytest.mark.parametrize("reverse", [False, True], ids=["same", "reversed"])
+    @pytest.mark.parametrize("face", [0, 37], ids=["boundary", "interior"])
+    def test_duplicate_face_is_set_apart_and_named(self, face, reverse):
+        v, f = grid(8, 8, jitter=0.2)
+        v[:, 2] = 0.3 * np.sin(3 * v[:, 0]) * v[:, 1]  # curved, so the unwrap has work to do
+        n = len(f)
+        copy = f[face, [0, 2, 1]] if reverse else f[face, [1, 2, 0]]
+        rest = np.delete(f, face, axis=0)
+        for no_flip in (False, True):
+            reference = arappp.unwrap(v, rest, no_flip=no_flip)
+            result = arappp.unwrap(v, np.vstack([f, copy]), no_flip=no_flip)  # on_island_error="raise": nothing fails
+            assert result.ok
+            assert [g.tolist() for g in result.duplicate_faces] == [[face, n]]
+            # The other faces: bit for bit the unwrap without the pair.
+            others = np.delete(result.uv, [face, n], axis=0)
+            assert np.array_equal(others, reference.uv)
+            for mine, other in ((face, n), (n, face)):
+                (island,) = [i for i in result.islands if i.faces.tolist() == [mine]]
+                assert island.duplicate_of.tolist() == [other]
+                assert island.metrics["angle"] < 1e-12 and island.metrics["flipped"] == 0
+            assert result.unwrapped_faces == n + 1
+
+    def test_face_repeating_a_vertex_fails_alone(self):
+        v, f = small()
+        result = arappp.unwrap(v, np.vstack([f, [[0, 0, 1]]]), on_island_error="keep")
+        (bad,) = result.failed_islands
+        assert bad.faces.tolist() == [18] and bad.error_kind == "RepeatedVertexInFace"
+        assert "face 18 uses vertex 0 twice" in bad.error
+        assert np.array_equal(result.uv[:18], arappp.unwrap(v, f).uv)

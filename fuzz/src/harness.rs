@@ -644,9 +644,15 @@ pub fn check_unwrap(c: &Case) {
         }
     }
     assert!(owner.iter().all(|&k| k != usize::MAX), "a face is in no island");
-    let m = out.metrics;
-    if all_finite3(&c.positions) {
-        assert!(!m.angle.is_nan() && !m.area.is_nan(), "NaN metrics {m:?}");
+    let unwrapped: usize = out.islands.iter().filter(|r| r.error.is_none()).map(|r| r.faces.len()).sum();
+    assert_eq!(out.unwrapped_faces, unwrapped, "unwrapped_faces counts the islands that worked");
+    match out.metrics {
+        None => assert_eq!(unwrapped, 0, "metrics missing though {unwrapped} faces were unwrapped"),
+        Some(m) => {
+            if all_finite3(&c.positions) {
+                assert!(!m.angle.is_nan() && !m.area.is_nan(), "NaN metrics {m:?}");
+            }
+        }
     }
 }
 

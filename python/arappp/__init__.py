@@ -111,6 +111,9 @@ class Island:
     """3D length of that cut."""
     pins: int
     """Pins applied to the island (one per pinned vertex copy)."""
+    duplicate_of: np.ndarray
+    """uint32 input face ids on the same three vertices as this island's one face,
+    when the island was set apart for being a duplicate (empty otherwise)."""
 
     @property
     def face_count(self) -> int:
@@ -132,8 +135,15 @@ class Unwrap:
 
     uv: np.ndarray
     """(F, 3, 2) float64: the UV of every face corner, faces in input order."""
-    metrics: Metrics
-    """Distortion over all islands that worked."""
+    metrics: Metrics | None
+    """Distortion over all islands that worked; ``None`` when none did (no figure
+    rather than zeros, which would read as a perfect map)."""
+    unwrapped_faces: int
+    """Faces of the islands that worked: the faces ``metrics`` measures."""
+    duplicate_faces: list[np.ndarray]
+    """Groups (uint32 arrays, increasing) of input faces on the same three vertices,
+    in either orientation. Every face of a group is unwrapped as an island of its
+    own, so the rest of the mesh comes out as if the group were not there."""
     history: list[IterationRecord]
     """Per-iteration record of the largest island."""
     islands: list[Island]
@@ -150,10 +160,15 @@ class Unwrap:
 
     def __repr__(self) -> str:
         m = self.metrics
+        figures = (
+            "metrics=None"
+            if m is None
+            else f"angle={m['angle']:.4g}, area={m['area']:.4g}, l2_stretch={m['l2_stretch']:.4g}, "
+            f"flipped={m['flipped']}"
+        )
         return (
-            f"Unwrap(faces={self.uv.shape[0]}, islands={len(self.islands)}, "
-            f"failed={len(self.failed_islands)}, angle={m['angle']:.4g}, area={m['area']:.4g}, "
-            f"l2_stretch={m['l2_stretch']:.4g}, flipped={m['flipped']}, total={self.timings['total']:.3g}s)"
+            f"Unwrap(faces={self.uv.shape[0]}, unwrapped={self.unwrapped_faces}, islands={len(self.islands)}, "
+            f"failed={len(self.failed_islands)}, {figures}, total={self.timings['total']:.3g}s)"
         )
 
 
@@ -237,12 +252,15 @@ def _result(native: dict) -> Unwrap:
             auto_seams=i["auto_seams"],
             auto_seam_length=i["auto_seam_length"],
             pins=i["pins"],
+            duplicate_of=i["duplicate_of"],
         )
         for i in native["islands"]
     ]
     return Unwrap(
         uv=native["uv"],
         metrics=native["metrics"],
+        unwrapped_faces=native["unwrapped_faces"],
+        duplicate_faces=native["duplicate_faces"],
         history=native["history"],
         islands=islands,
         timings=native["timings"],
@@ -347,8 +365,14 @@ def unwrap(
             ``"keep"`` returns the result, failed islands at UV 0 and listed
             in ``result.failed_islands`` with their error.
 
+    Faces on the same three vertices (either orientation) are each unwrapped
+    as an island of one face and listed in ``result.duplicate_faces``; the rest
+    of the mesh unwraps as if they were absent. A face that uses a vertex twice
+    is an island of its own that fails.
+
     Returns:
-        An :class:`Unwrap` with ``uv`` (F, 3, 2), ``metrics``, ``history``,
+        An :class:`Unwrap` with ``uv`` (F, 3, 2), ``metrics`` (``None`` when no
+        island worked), ``unwrapped_faces``, ``duplicate_faces``, ``history``,
         ``islands`` and ``timings``.
 
     Raises:

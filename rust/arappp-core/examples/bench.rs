@@ -11,6 +11,12 @@ use arappp_core::{generate, io, GlobalSystem, InitialMap, Options, Solver};
 use std::path::Path;
 use std::time::Instant;
 
+/// Bad arguments and unreadable meshes are the user's input, not bugs: one line, no backtrace.
+fn fail(msg: &str) -> ! {
+    eprintln!("error: {msg}");
+    std::process::exit(1);
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut max_faces = 1_000_000usize;
@@ -18,13 +24,23 @@ fn main() {
     let mut sizes = vec![10_000usize, 100_000, 1_000_000];
     let mut k = 0;
     while k < args.len() {
+        let value = args.get(k + 1).unwrap_or_else(|| fail(&format!("{} needs a value", args[k])));
         match args[k].as_str() {
-            "--max-faces" => max_faces = args[k + 1].parse().expect("--max-faces N"),
-            "--mesh" => meshes.push(args[k + 1].clone()),
-            "--sizes" => sizes = args[k + 1].split(',').map(|x| x.parse().expect("--sizes N,N,...")).collect(),
-            a => panic!("unknown argument {a}"),
+            "--max-faces" => max_faces = value.parse().unwrap_or_else(|_| fail("--max-faces takes a number")),
+            "--mesh" => meshes.push(value.clone()),
+            "--sizes" => {
+                sizes = value.split(',').map(|x| x.parse().unwrap_or_else(|_| fail("--sizes takes N,N,..."))).collect()
+            }
+            a => fail(&format!("unknown argument {a} (expected --max-faces, --sizes or --mesh)")),
         }
         k += 2;
+    }
+    // Files first, so a missing one is reported before minutes of generating.
+    let mut files = Vec::new();
+    for m in &meshes {
+        let d = io::read_mesh(Path::new(m)).unwrap_or_else(|e| fail(&e));
+        let name = Path::new(m).file_name().map_or_else(|| m.clone(), |n| n.to_string_lossy().to_string());
+        files.push((name, d.positions, d.faces));
     }
     let mut cases: Vec<(String, Vec<[f64; 3]>, Vec<[u32; 3]>)> = Vec::new();
     for n in sizes {
@@ -33,11 +49,7 @@ fn main() {
             cases.push((format!("bump {}k", n / 1000), g.positions, g.faces));
         }
     }
-    for m in &meshes {
-        let d = io::read_mesh(Path::new(m)).expect("readable mesh");
-        let name = Path::new(m).file_name().unwrap().to_string_lossy().to_string();
-        cases.push((name, d.positions, d.faces));
-    }
+    cases.extend(files);
     println!("threads: {}", rayon::current_num_threads());
     println!("| mesh | faces | system | start | setup s | factor s | local s | solve s | total s | angle | area | flipped |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");

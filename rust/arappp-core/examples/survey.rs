@@ -42,7 +42,11 @@ fn shared() {
         let u = unwrap(&m.positions, &m.faces, &seams, &[], &Options::default().with_auto_cut(true).with_no_flip(true)).expect("valid input");
         let failed = u.islands.iter().filter(|r| r.error.is_some()).count();
         let cut: usize = u.islands.iter().map(|r| r.auto_seams.len()).sum();
-        let g = u.metrics;
+        // No island unwrapped: no figures (zeros would read as a perfect map).
+        let Some(g) = u.metrics else {
+            println!("| {name} | {} | {} | {failed} | {cut} | - | - | - | - | {:.2} |", seams.len(), u.islands.len(), u.timings.total);
+            continue;
+        };
         println!(
             "| {name} | {} | {} | {failed} | {cut} | {} | {:.3} | {:.3} | {:.3} | {:.2} |",
             seams.len(), u.islands.len(), g.flipped, g.l2_stretch, g.area, g.angle, u.timings.total

@@ -30,7 +30,10 @@ fn main() {
         std::process::exit(1);
     }
     let load = |name: &str| {
-        let m = read_mesh(&dir.join(name)).unwrap_or_else(|e| panic!("{e}"));
+        let m = read_mesh(&dir.join(name)).unwrap_or_else(|e| {
+            eprintln!("error: {e} (table2 reads the shared meshes; pass their directory as the first argument)");
+            std::process::exit(1)
+        });
         (m.positions, m.faces)
     };
 

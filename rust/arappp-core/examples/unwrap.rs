@@ -11,7 +11,8 @@ use std::process::ExitCode;
 const USAGE: &str = "usage: unwrap IN OUT.obj [--weights uniform|shape_preserving|mean_value|cotan|intrinsic]
        [--fitting isometric|conformal|authalic] [--iterations N] [--tolerance T] [--theta θ]
        [--system eq6|symmetric] [--init shape_preserving|lscm|auto] [--no-flip true|false]
-       [--fixed-vertex V] [--seams FILE.selection.txt]
+       [--fixed-vertex V] [--seams FILE.selection.txt] [--auto-cut]
+--auto-cut cuts closed and higher-genus islands into disks (Options::auto_cut).
 IN may be @bump (a generated height-field bump) or @disk (a generated planar disk).";
 
 fn main() -> ExitCode {
@@ -34,6 +35,11 @@ fn run() -> Result<(), String> {
     let mut seams_file = None;
     let mut k = 2;
     while k < args.len() {
+        if args[k] == "--auto-cut" {
+            opts.auto_cut = true;
+            k += 1;
+            continue;
+        }
         let val = args.get(k + 1).ok_or(format!("{} needs a value\n{USAGE}", args[k]))?;
         let bad = |e: &dyn std::fmt::Display| format!("{}: {e}", args[k]);
         match args[k].as_str() {
@@ -69,8 +75,12 @@ fn run() -> Result<(), String> {
         None => Vec::new(),
     };
     println!("{input}: {} vertices, {} faces", mesh.positions.len(), mesh.faces.len());
-    let (corner_uv, history, timings) = if seams.is_empty() {
-        let r = arappp_core::arappp(&mesh.positions, &mesh.faces, &opts).map_err(|e| e.to_string())?;
+    // A closed mesh needs unwrap(), which cuts islands; arappp() takes one disk.
+    let (corner_uv, history, timings) = if seams.is_empty() && !opts.auto_cut {
+        let r = arappp_core::arappp(&mesh.positions, &mesh.faces, &opts).map_err(|e| match e {
+            arappp_core::MeshError::ClosedMesh { .. } => format!("{e} (here: pass --auto-cut)"),
+            e => e.to_string(),
+        })?;
         println!("fixed vertex {} ({} restarts)", r.fixed_vertex, r.restarts);
         let c: Vec<[[f64; 2]; 3]> = mesh.faces.iter().map(|f| f.map(|v| r.uv[v as usize])).collect();
         (c, r.history, r.timings)
@@ -78,7 +88,8 @@ fn run() -> Result<(), String> {
         let r = arappp_core::unwrap(&mesh.positions, &mesh.faces, &seams, &[], &opts).map_err(|e| e.to_string())?;
         for (k, isl) in r.islands.iter().enumerate() {
             if let Some(e) = &isl.error {
-                return Err(format!("island {k} ({} faces): {e}", isl.faces.len()));
+                let hint = if matches!(e, arappp_core::MeshError::ClosedIsland { .. }) { " (here: pass --auto-cut)" } else { "" };
+                return Err(format!("island {k} ({} faces): {e}{hint}", isl.faces.len()));
             }
         }
         (r.corner_uv, r.history, r.timings)
@@ -88,8 +99,11 @@ fn run() -> Result<(), String> {
         let m = h.metrics;
         println!("{:>4} {:>10.5} {:>10.5} {:>10.5} {:>8} {:>6} {:>14.6e}", h.iteration, m.angle, m.area, m.l2_stretch, m.flipped, m.degenerate, h.energy);
     }
+    // The first factorization runs inside the set-up, beside the start map,
+    // and islands run in parallel: the phases overlap, so the wall time can be
+    // less than their sum.
     println!(
-        "time: setup {:.3}s, factorization {:.3}s, local {:.3}s, solve {:.3}s, total {:.3}s",
+        "time: setup {:.3}s, factorization {:.3}s, local {:.3}s, solve {:.3}s (phases overlap); wall total {:.3}s",
         timings.setup, timings.factorization, timings.local, timings.solve, timings.total
     );
     if let Some(parent) = Path::new(output).parent() {

@@ -21,7 +21,8 @@ pub fn read_mesh(path: &Path) -> Result<MeshData, String> {
     match ext.as_str() {
         "obj" => parse_obj(&text),
         "off" => parse_off(&text),
-        _ => Err(format!("{}: unknown mesh format (expected .obj or .off)", path.display())),
+        // The path is added once, below, for every error of this function.
+        _ => Err("unknown mesh format (expected .obj or .off)".to_string()),
     }
     .map_err(|e| format!("{}: {e}", path.display()))
 }
@@ -156,4 +157,18 @@ pub fn read_seams(path: &Path) -> Result<Vec<[u32; 2]>, String> {
         return Err(format!("{}: odd number of seam vertex ids", path.display()));
     }
     Ok(ids.chunks(2).map(|c| [c[0], c[1]]).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_format_names_the_path_once() {
+        let path = std::env::temp_dir().join(format!("arappp-io-{}.ply", std::process::id()));
+        std::fs::write(&path, "ply\n").unwrap();
+        let err = read_mesh(&path).err().expect("a .ply is refused");
+        std::fs::remove_file(&path).ok();
+        assert_eq!(err.matches(&*path.display().to_string()).count(), 1, "{err}");
+    }
 }

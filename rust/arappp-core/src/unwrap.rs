@@ -34,7 +34,7 @@ use crate::metrics::{distortion, Metrics};
 use crate::options::Options;
 use crate::solver::{IterationRecord, Timings};
 
-use crate::topology::{check_duplicate_faces, check_face_indices, check_positions, Topology};
+use crate::topology::{check_positions, Topology};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -62,6 +62,29 @@ pub struct IslandReport {
     pub auto_seam_length: f64,
     /// Pins applied to the island (one per pinned local vertex copy).
     pub pins: usize,
+    /// For an island set apart because its one face duplicates others (same
+    /// three vertices, either orientation): the input ids of those others.
+    /// Empty for every other island.
+    pub duplicate_of: Vec<u32>,
+}
+
+impl IslandReport {
+    /// The report of an island of `faces` before anything happened to it.
+    fn new(faces: Vec<u32>) -> IslandReport {
+        IslandReport {
+            faces,
+            metrics: None,
+            error: None,
+            history: Vec::new(),
+            timings: Timings::default(),
+            genus: None,
+            boundaries: None,
+            auto_seams: Vec::new(),
+            auto_seam_length: 0.0,
+            pins: 0,
+            duplicate_of: Vec::new(),
+        }
+    }
 }
 
 /// Result of [`unwrap`].
@@ -69,8 +92,15 @@ pub struct IslandReport {
 pub struct Unwrap {
     /// UV of every face corner, `[face][corner] = [u, v]`, input face order.
     pub corner_uv: Vec<[[f64; 2]; 3]>,
-    /// Distortion over all islands that worked (default if none did).
-    pub metrics: Metrics,
+    /// Distortion over all islands that worked; `None` if none did.
+    pub metrics: Option<Metrics>,
+    /// Faces of the islands that worked: the faces `metrics` measures.
+    pub unwrapped_faces: usize,
+    /// Groups of input faces on the same three vertices (either
+    /// orientation), each group increasing. Every face of a group is an
+    /// island of its own, so the rest of the mesh unwraps as if the group
+    /// were not there.
+    pub duplicate_faces: Vec<Vec<u32>>,
     /// Per-iteration history of the largest island that worked.
     pub history: Vec<IterationRecord>,
     /// Islands ordered by their first input face.
@@ -87,6 +117,9 @@ pub struct Unwrap {
 /// mesh, a seam that is not an edge, an invalid pin (out of range, on no
 /// face, non-finite, or the same vertex pinned to two UVs). An island that
 /// fails is reported in [`Unwrap::islands`] and never blocks the others.
+/// Faces on the same three vertices ([`Unwrap::duplicate_faces`]) are
+/// islands of one face each; a face that repeats a vertex is an island of
+/// its own that fails with [`MeshError::RepeatedVertexInFace`].
 pub fn unwrap(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
@@ -103,18 +136,22 @@ pub fn unwrap(
     if let Some(v) = options.fixed_vertex.filter(|&v| v as usize >= positions.len()) {
         return Err(MeshError::InvalidFixedVertex { vertex: v });
     }
-    // Checked before cutting: cutting would open a duplicate face's edges
-    // like a seam and report a misleading boundary count instead.
-    check_face_indices(positions.len(), faces)?;
-    check_duplicate_faces(faces)?;
-    let cut = cut_along_seams(positions.len(), faces, seams)?;
+    // Only the range is checked for the whole mesh: a face that repeats a
+    // vertex costs its own island (see `split_islands`), not the mesh.
+    for (f, face) in faces.iter().enumerate() {
+        if let Some(&v) = face.iter().find(|&&v| v as usize >= positions.len()) {
+            return Err(MeshError::IndexOutOfRange { face: f, index: v as i64, vertex_count: positions.len() });
+        }
+    }
     let pin_uv = pin_table(positions.len(), faces, pins)?;
-
-    let parts = islands(&cut);
+    let (parts, duplicate_faces) = split_islands(positions.len(), faces, seams)?;
     let outcomes: Vec<(IslandReport, Vec<[[f64; 2]; 3]>)> = parts
         .par_iter()
         .enumerate()
-        .map(|(k, island)| island_unwrap(k, island, positions, &pin_uv, options))
+        .map(|(k, part)| match part {
+            Part::Island(island) => island_unwrap(k, island, positions, &pin_uv, options),
+            Part::Alone { face, duplicate_of, error } => alone_unwrap(k, *face, faces, duplicate_of, error, positions, &pin_uv, options),
+        })
         .collect();
 
     let mut corner_uv = vec![[[0.0; 2]; 3]; faces.len()];
@@ -138,10 +175,158 @@ pub fn unwrap(
             }
         }
     }
-    let metrics = if ok_faces.is_empty() { Metrics::default() } else { distortion(positions, &ok_faces, &ok_uv)? };
+    // No face unwrapped: no figure at all, rather than zeros that read as a perfect map.
+    let metrics = if ok_faces.is_empty() { None } else { Some(distortion(positions, &ok_faces, &ok_uv)?) };
     let history = largest.map(|r| r.history.clone()).unwrap_or_default();
     timings.total = start.elapsed().as_secs_f64();
-    Ok(Unwrap { corner_uv, metrics, history, islands: outcomes.into_iter().map(|o| o.0).collect(), timings })
+    Ok(Unwrap {
+        corner_uv,
+        metrics,
+        unwrapped_faces: ok_faces.len(),
+        duplicate_faces,
+        history,
+        islands: outcomes.into_iter().map(|o| o.0).collect(),
+        timings,
+    })
+}
+
+/// A piece of the input to unwrap on its own.
+enum Part {
+    /// Connected faces after the cut at seams and non-manifold edges.
+    Island(Island),
+    /// One face set apart: it duplicates `duplicate_of` (and is unwrapped
+    /// alone), or it cannot be a triangle at all (`error`, a face repeating a
+    /// vertex).
+    Alone { face: u32, duplicate_of: Vec<u32>, error: Option<MeshError> },
+}
+
+impl Part {
+    fn first_face(&self) -> u32 {
+        match self {
+            Part::Island(i) => i.face_ids[0],
+            Part::Alone { face, .. } => *face,
+        }
+    }
+}
+
+/// The islands of `faces` cut along `seams`, ordered by their first input
+/// face, and the groups of duplicate faces.
+///
+/// A face that repeats a vertex, or that has the same three vertices as
+/// another, is set apart before the cut, as its own part: glued in, a
+/// duplicate would make every edge it shares non-manifold and its island fail,
+/// and a repeated vertex would fail the island around it. Set apart first,
+/// they leave the rest of the mesh exactly as if they were absent (the same
+/// cut vertices, so the same local numbering and the same UVs, bit for bit).
+fn split_islands(vertex_count: usize, faces: &[[u32; 3]], seams: &[[u32; 2]]) -> Result<(Vec<Part>, Vec<Vec<u32>>), MeshError> {
+    let groups = duplicate_groups(faces);
+    let repeats = |f: &[u32; 3]| f[0] == f[1] || f[1] == f[2] || f[2] == f[0];
+    if groups.is_empty() && !faces.iter().any(repeats) {
+        let cut = cut_along_seams(vertex_count, faces, seams)?;
+        return Ok((islands(&cut).into_iter().map(Part::Island).collect(), groups));
+    }
+    let mut apart: Vec<Option<Part>> = faces.iter().map(|_| None).collect();
+    for group in &groups {
+        for &f in group {
+            let others = group.iter().copied().filter(|&g| g != f).collect();
+            apart[f as usize] = Some(Part::Alone { face: f, duplicate_of: others, error: None });
+        }
+    }
+    for (f, face) in faces.iter().enumerate() {
+        if repeats(face) {
+            let vertex = if face[0] == face[1] || face[0] == face[2] { face[0] } else { face[1] };
+            let error = MeshError::RepeatedVertexInFace { face: f, vertex, corners: *face };
+            apart[f] = Some(Part::Alone { face: f as u32, duplicate_of: Vec::new(), error: Some(error) });
+        }
+    }
+    let kept: Vec<u32> = (0..faces.len() as u32).filter(|&f| apart[f as usize].is_none()).collect();
+    let kept_faces: Vec<[u32; 3]> = kept.iter().map(|&f| faces[f as usize]).collect();
+    // A seam on an edge that only set-apart faces have is still a valid seam
+    // (it is an edge of the input); it has nothing left to cut.
+    let edge_of = |face: &[u32; 3], (a, b): (u32, u32)| (0..3).any(|c| (face[c].min(face[(c + 1) % 3]), face[c].max(face[(c + 1) % 3])) == (a, b));
+    let set_apart: Vec<[u32; 3]> = (0..faces.len()).filter(|&f| apart[f].is_some()).map(|f| faces[f]).collect();
+    let kept_seams: Vec<[u32; 2]> = seams
+        .iter()
+        .copied()
+        .filter(|&[a, b]| {
+            let key = (a.min(b), a.max(b));
+            !set_apart.iter().any(|f| edge_of(f, key)) || kept_faces.iter().any(|f| edge_of(f, key))
+        })
+        .collect();
+    let mut parts: Vec<Part> = Vec::new();
+    if !kept_faces.is_empty() {
+        let cut = cut_along_seams(vertex_count, &kept_faces, &kept_seams)?;
+        for mut island in islands(&cut) {
+            for id in island.face_ids.iter_mut() {
+                *id = kept[*id as usize];
+            }
+            parts.push(Part::Island(island));
+        }
+    }
+    parts.extend(apart.into_iter().flatten());
+    parts.sort_by_key(Part::first_face);
+    Ok((parts, groups))
+}
+
+/// Groups (of two or more) of faces on the same three vertices, each group
+/// increasing, groups by their first face.
+fn duplicate_groups(faces: &[[u32; 3]]) -> Vec<Vec<u32>> {
+    let mut keyed: Vec<([u32; 3], u32)> = faces
+        .iter()
+        .enumerate()
+        .map(|(f, face)| {
+            let mut k = *face;
+            k.sort_unstable();
+            (k, f as u32)
+        })
+        .collect();
+    keyed.sort_unstable();
+    let mut groups = Vec::new();
+    let mut s = 0;
+    while s < keyed.len() {
+        let mut e = s + 1;
+        while e < keyed.len() && keyed[e].0 == keyed[s].0 {
+            e += 1;
+        }
+        // A face repeating a vertex is set apart for that reason, not as a duplicate.
+        let k = keyed[s].0;
+        if e - s > 1 && k[0] != k[1] && k[1] != k[2] {
+            groups.push(keyed[s..e].iter().map(|x| x.1).collect());
+        }
+        s = e;
+    }
+    groups.sort_unstable_by_key(|g: &Vec<u32>| g[0]);
+    groups
+}
+
+/// One face on its own: a duplicate, unwrapped as an island of one triangle
+/// (an exact isometry, or the map its pins force), or a face that cannot be
+/// unwrapped (`error`).
+#[allow(clippy::too_many_arguments)]
+fn alone_unwrap(
+    index: usize,
+    face: u32,
+    faces: &[[u32; 3]],
+    duplicate_of: &[u32],
+    error: &Option<MeshError>,
+    input_positions: &[[f64; 3]],
+    pin_uv: &[Option<[f64; 2]>],
+    options: &Options,
+) -> (IslandReport, Vec<[[f64; 2]; 3]>) {
+    let corners = faces[face as usize];
+    let (mut report, uv) = match error {
+        Some(e) => {
+            let mut report = IslandReport::new(vec![face]);
+            report.error = Some(e.clone());
+            (report, vec![[[0.0; 2]; 3]])
+        }
+        None => {
+            let island = Island { faces: vec![[0, 1, 2]], face_ids: vec![face], cut_vertex: corners.to_vec(), original_vertex: corners.to_vec() };
+            island_unwrap(index, &island, input_positions, pin_uv, options)
+        }
+    };
+    report.duplicate_of = duplicate_of.to_vec();
+    (report, uv)
 }
 
 /// Pinned UV of every input vertex (length V), validated.
@@ -192,18 +377,7 @@ fn island_unwrap(
     options: &Options,
 ) -> (IslandReport, Vec<[[f64; 2]; 3]>) {
     let start = Instant::now();
-    let mut report = IslandReport {
-        faces: island.face_ids.clone(),
-        metrics: None,
-        error: None,
-        history: Vec::new(),
-        timings: Timings::default(),
-        genus: None,
-        boundaries: None,
-        auto_seams: Vec::new(),
-        auto_seam_length: 0.0,
-        pins: 0,
-    };
+    let mut report = IslandReport::new(island.face_ids.clone());
     let positions = island.positions(input_positions);
     let uv = match solve_island(index, island, &positions, pin_uv, options, &mut report) {
         Ok(uv) => uv,

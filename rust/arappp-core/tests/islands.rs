@@ -578,7 +578,7 @@ fn blob_closed_cut_by_its_seams_is_one_disk() {
     assert!(failures(&u).is_empty(), "{:?}", failures(&u));
     eprintln!("blob-closed + seams, no_flip: {:?}", u.metrics);
     assert_eq!(flipped(&u), 0);
-    assert_eq!(u.metrics.flipped, 0);
+    assert_eq!(u.metrics.expect("unwrapped").flipped, 0);
 }
 
 #[test]
@@ -600,8 +600,9 @@ fn triceratops_needs_auto_cut_and_then_is_one_island() {
     assert_eq!(u.islands[0].auto_seams.len(), graph.edges.len());
     eprintln!("triceratops auto_cut + no_flip: {:?}, time {:.2}s", u.metrics, u.timings.total);
     assert_eq!(flipped(&u), 0);
-    assert_eq!(u.metrics.degenerate, 0);
-    assert!(u.metrics.l2_stretch < 1.5, "L2 stretch {}", u.metrics.l2_stretch);
+    let um = u.metrics.expect("unwrapped");
+    assert_eq!(um.degenerate, 0);
+    assert!(um.l2_stretch < 1.5, "L2 stretch {}", um.l2_stretch);
 
     // The cut alone (plain ARAP++, no flip guard) already gives a usable map.
     let plain = unwrap(&m.positions, &m.faces, &[], &[], &Options::default().with_auto_cut(true)).unwrap();
@@ -621,4 +622,76 @@ fn two_vertices_pinned_to_one_uv_are_rejected_by_name() {
         }
         other => panic!("expected InvalidPin, got {other:?}"),
     }
+}
+
+// ---------------------------------------------------------------- local defects
+
+/// `f` with face `k` repeated (reversed if `reverse`) at the end.
+fn with_duplicate(f: &[[u32; 3]], k: usize, reverse: bool) -> Vec<[u32; 3]> {
+    let mut out = f.to_vec();
+    let t = f[k];
+    out.push(if reverse { [t[0], t[2], t[1]] } else { [t[1], t[2], t[0]] });
+    out
+}
+
+/// The UVs of every face but `skip`, in order.
+fn uv_without(u: &Unwrap, skip: &[usize]) -> Vec<[[f64; 2]; 3]> {
+    u.corner_uv.iter().enumerate().filter(|(f, _)| !skip.contains(f)).map(|(_, t)| *t).collect()
+}
+
+#[test]
+fn a_duplicate_face_costs_only_itself() {
+    let (p, f) = grid(8, 8);
+    let n = f.len();
+    // An interior face (all three edges shared) and one with an edge on the boundary.
+    for k in [37, 0] {
+        let without: Vec<[u32; 3]> = f.iter().enumerate().filter(|&(g, _)| g != k).map(|(_, t)| *t).collect();
+        for no_flip in [false, true] {
+            let o = Options::default().with_no_flip(no_flip);
+            let reference = unwrap(&p, &without, &[], &[], &o).unwrap();
+            assert!(failures(&reference).is_empty(), "{:?}", failures(&reference));
+            for reverse in [false, true] {
+                let dup = with_duplicate(&f, k, reverse);
+                let u = unwrap(&p, &dup, &[], &[], &o).unwrap_or_else(|e| panic!("face {k} duplicated (reversed {reverse}): {e}"));
+                assert!(failures(&u).is_empty(), "{:?}", failures(&u));
+                assert_eq!(u.duplicate_faces, vec![vec![k as u32, n as u32]]);
+                // The rest, bit for bit as without the pair.
+                assert_eq!(uv_without(&u, &[k, n]), reference.corner_uv, "face {k}, reversed {reverse}, no_flip {no_flip}");
+                // Each copy is an island of its own, named, laid out isometrically.
+                for (copy, other) in [(k, n), (n, k)] {
+                    let island = u.islands.iter().find(|r| r.faces == vec![copy as u32]).expect("an island of one copy");
+                    assert_eq!(island.duplicate_of, vec![other as u32]);
+                    assert!(island.metrics.unwrap().area < 1e-12 && island.metrics.unwrap().angle < 1e-12);
+                }
+                assert_eq!(u.unwrapped_faces, n + 1);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_face_repeating_a_vertex_costs_only_itself() {
+    let (p, f) = grid(6, 6);
+    let mut bad = f.clone();
+    bad.push([5, 5, 12]);
+    let o = Options::default();
+    let reference = unwrap(&p, &f, &[], &[], &o).unwrap();
+    let u = unwrap(&p, &bad, &[], &[], &o).unwrap();
+    let failed: Vec<&arappp_core::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
+    assert_eq!(failed.len(), 1);
+    assert_eq!(failed[0].faces, vec![f.len() as u32]);
+    assert_eq!(failed[0].error, Some(MeshError::RepeatedVertexInFace { face: f.len(), vertex: 5, corners: [5, 5, 12] }));
+    assert_eq!(uv_without(&u, &[f.len()]), reference.corner_uv);
+    assert_eq!(u.unwrapped_faces, f.len());
+}
+
+#[test]
+fn no_island_unwrapped_has_no_metrics() {
+    // A closed octahedron without auto_cut: its one island fails.
+    let p = vec![[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+    let f = vec![[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5], [3, 1, 5], [0, 3, 5]];
+    let u = unwrap(&p, &f, &[], &[], &Options::default()).unwrap();
+    assert!(u.islands.iter().all(|r| r.error.is_some()));
+    assert_eq!(u.metrics, None);
+    assert_eq!(u.unwrapped_faces, 0);
 }

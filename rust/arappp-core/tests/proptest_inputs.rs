@@ -71,9 +71,14 @@ fn xatlas_models_are_unwrapped_or_named() {
             }
         }
     }
-    // Double-sided over shared vertices: every face has a duplicate, named as such.
+    // Double-sided over shared vertices: every face has a duplicate, so every
+    // face is an island of its own, named in the duplicate groups.
     let c = harness::double_sided(true);
-    assert!(matches!(unwrap(&c.positions, &c.faces, &[], &[], &Options::default()), Err(MeshError::DuplicateFace { .. })));
+    let u = unwrap(&c.positions, &c.faces, &[], &[], &Options::default()).expect("duplicates are not a global error");
+    let half = c.faces.len() / 2;
+    assert_eq!(u.duplicate_faces, (0..half as u32).map(|f| vec![f, f + half as u32]).collect::<Vec<_>>());
+    assert_eq!(u.islands.len(), c.faces.len());
+    assert!(u.islands.iter().all(|r| r.error.is_none() && r.faces.len() == 1 && r.duplicate_of.len() == 1));
 }
 
 // ------------------------------------------------------------------ regressions

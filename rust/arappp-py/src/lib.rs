@@ -230,7 +230,16 @@ fn corner_uv_array<'py>(py: Python<'py>, uv: &[[[f64; 2]; 3]]) -> PyResult<Bound
 fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("uv", corner_uv_array(py, &u.corner_uv)?)?;
-    d.set_item("metrics", metrics_dict(py, &u.metrics)?)?;
+    match &u.metrics {
+        Some(m) => d.set_item("metrics", metrics_dict(py, m)?)?,
+        None => d.set_item("metrics", py.None())?,
+    }
+    d.set_item("unwrapped_faces", u.unwrapped_faces)?;
+    let groups = PyList::empty(py);
+    for group in &u.duplicate_faces {
+        groups.append(PyArray1::from_slice(py, group))?;
+    }
+    d.set_item("duplicate_faces", groups)?;
     d.set_item("history", history_list(py, &u.history)?)?;
     d.set_item("timings", timings_dict(py, &u.timings)?)?;
     let islands = PyList::empty(py);
@@ -259,6 +268,7 @@ fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, Py
         i.set_item("auto_seams", auto_seams.reshape([island.auto_seams.len(), 2])?)?;
         i.set_item("auto_seam_length", island.auto_seam_length)?;
         i.set_item("pins", island.pins)?;
+        i.set_item("duplicate_of", PyArray1::from_slice(py, &island.duplicate_of))?;
         islands.append(i)?;
     }
     d.set_item("islands", islands)?;
@@ -384,6 +394,8 @@ fn disk_dict<'py>(
     let d = PyDict::new(py);
     d.set_item("uv", corner_uv_array(py, &corner)?)?;
     d.set_item("metrics", metrics_dict(py, metrics)?)?;
+    d.set_item("unwrapped_faces", faces.len())?;
+    d.set_item("duplicate_faces", PyList::empty(py))?;
     d.set_item("history", history_list(py, history)?)?;
     d.set_item("timings", timings_dict(py, timings)?)?;
     let island = PyDict::new(py);
@@ -398,6 +410,7 @@ fn disk_dict<'py>(
     island.set_item("auto_seams", numpy::PyArray2::<u32>::zeros(py, [0, 2], false))?;
     island.set_item("auto_seam_length", 0.0)?;
     island.set_item("pins", 0)?;
+    island.set_item("duplicate_of", PyArray1::<u32>::zeros(py, [0], false))?;
     d.set_item("islands", PyList::new(py, [island])?)?;
     Ok(d)
 }
