@@ -45,6 +45,22 @@ def height_field(nx: int, ny: int, *, amplitude: float = 0.3, jitter: float = 0.
     return v, f
 
 
+def l_shaped_disk(n: int = 20, *, jitter: float = 0.3, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """A planar L-shaped disk (a jittered n × n grid without its upper-right quarter) on a tilted
+    plane in 3D, every vertex used: a non-convex planar disk for the ARAP baseline."""
+    v, f = grid(n, n, jitter=jitter, seed=seed)
+    centre = v[f].mean(axis=1)
+    f = f[~((centre[:, 0] > 0.5) & (centre[:, 1] > 0.5))]
+    used, f = np.unique(f, return_inverse=True)
+    f = f.reshape(-1, 3)
+    e1 = np.array([1.0, 0.4, -0.3]) / np.linalg.norm([1.0, 0.4, -0.3])
+    t = np.array([0.2, 1.0, 0.7])
+    e2 = t - (t @ e1) * e1
+    e2 /= np.linalg.norm(e2)
+    xy = v[used, :2]
+    return np.array([0.5, -1.0, 2.0]) + xy[:, :1] * e1 + xy[:, 1:] * e2, f.astype(np.int64)
+
+
 def octahedron() -> tuple[np.ndarray, np.ndarray]:
     """A closed genus-0 surface, faces counter-clockwise seen from outside."""
     v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64)

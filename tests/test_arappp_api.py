@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import grid, grid_with_hole, height_field
+from conftest import grid, grid_with_hole, height_field, l_shaped_disk
 
 METRIC_KEYS = {"angle", "area", "l2_stretch", "flipped", "degenerate"}
 TIMING_KEYS = {"setup", "factorization", "local", "solve", "total"}
@@ -197,6 +197,23 @@ def test_arap_is_exact_on_a_plane(flat_grid):
     v, f = flat_grid
     r = arappp.arap(v, f, max_iterations=300, tolerance=0.0)
     assert r.metrics["area"] < 1e-9 and r.metrics["l2_stretch"] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_arap_with_defaults_reproduces_a_non_convex_plane():
+    # A plane must come back as a plane with the defaults, not only after hundreds of iterations:
+    # an L shape is far from Floater's circle, so the start decides (libigl and CGAL start ARAP
+    # from a harmonic or LSCM map).
+    v, f = l_shaped_disk(22)
+    assert 350 < len(v) < 450
+    r = arappp.arap(v, f)
+    assert r.metrics["angle"] < 1e-6 and r.metrics["area"] < 1e-6, r.metrics
+    assert r.metrics["flipped"] == 0
+    # Rigid, not only similar: every edge keeps its 3D length.
+    uv = r.uv
+    for c in range(3):
+        d3 = np.linalg.norm(v[f[:, (c + 1) % 3]] - v[f[:, c]], axis=1)
+        d2 = np.linalg.norm(uv[:, (c + 1) % 3] - uv[:, c], axis=1)
+        np.testing.assert_allclose(d2, d3, rtol=1e-6)
 
 
 def test_baselines_return_the_same_type(bump):

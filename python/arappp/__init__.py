@@ -111,6 +111,11 @@ class Island:
     """3D length of that cut."""
     pins: int
     """Pins applied to the island (one per pinned vertex copy)."""
+    pin_flips: int
+    """Faces the island's pins force to flip. With ``no_flip`` a pinned island is
+    flip-free whenever its pins allow it; pins mirrored against the surface do
+    not, and the map then comes back with the pins held and this many faces
+    flipped. 0 without pins or with ``no_flip=False``."""
     duplicate_of: np.ndarray
     """uint32 input face ids on the same three vertices as this island's one face,
     when the island was set apart for being a duplicate (empty otherwise)."""
@@ -153,6 +158,11 @@ class Unwrap:
     def ok(self) -> bool:
         """True when every island was unwrapped."""
         return all(island.ok for island in self.islands)
+
+    @property
+    def pin_flips(self) -> int:
+        """Faces flipped because pins allow no flip-free map, over all islands."""
+        return sum(island.pin_flips for island in self.islands)
 
     @property
     def failed_islands(self) -> list[Island]:
@@ -252,6 +262,7 @@ def _result(native: dict) -> Unwrap:
             auto_seams=i["auto_seams"],
             auto_seam_length=i["auto_seam_length"],
             pins=i["pins"],
+            pin_flips=i["pin_flips"],
             duplicate_of=i["duplicate_of"],
         )
         for i in native["islands"]
@@ -327,7 +338,10 @@ def unwrap(
         faces: (F, 3) vertex ids, any integer dtype, counter-clockwise seen
             from outside. Read in place when C-contiguous uint32.
         seams: (S, 2) vertex-id pairs of edges to cut along.
-        pins: vertex id -> (u, v): UVs the result must keep.
+        pins: vertex id -> (u, v): UVs the result must keep, exactly. With
+            ``no_flip`` the map is flip-free whenever the pins allow it; pins
+            mirrored against the surface force flips, reported per island in
+            ``Island.pin_flips`` (the island is still unwrapped).
         weights: convex-combination weights of paper §3.1 / Table 1.
         fitting: family of the fitting matrix L (§4.2): ``"isometric"``
             (rotation), ``"conformal"`` (similarity) or ``"authalic"`` (det 1).
@@ -443,6 +457,9 @@ def arap(
     Per-triangle flattening, cotan weights, rotations; the same stopping rule
     as :func:`unwrap`. The mesh must be one island of genus 0 with at least
     one boundary loop (no seams here). ``energy`` in ``history`` is W of §4.3.
+    Starts from LSCM when LSCM does not fold (as libigl and CGAL start ARAP),
+    else from Floater's map with the boundary on a circle; so a planar or
+    developable disk comes back rigid with the defaults.
     """
     v = _vertices(vertices)
     f = _indices(faces, "faces", 3)

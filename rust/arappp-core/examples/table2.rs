@@ -14,7 +14,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use arappp_core::arap::{arap, arap_initial_map};
+use arappp_core::arap::{arap, arap_initial_map, Arap};
 use arappp_core::holes::{arappp_lscm_init, arappp_virtual_nodes};
 use arappp_core::io::read_mesh;
 use arappp_core::lscm::lscm;
@@ -57,7 +57,8 @@ fn main() {
                 let mut metrics = Metrics::default();
                 for _ in 0..3 {
                     let t = Instant::now();
-                    let r = if method == "ARAP" { arap(&pos, &faces, &opts) } else { arappp(&pos, &faces, &opts) }.unwrap();
+                    // ARAP from the same start as ARAP++, not from its own (LSCM) default.
+                    let r = if method == "ARAP" { Arap::new(&pos, &faces, &opts).and_then(|a| a.solve_from(&arap_initial_map(&pos, &faces)?)) } else { arappp(&pos, &faces, &opts) }.unwrap();
                     best = best.min(t.elapsed().as_secs_f64());
                     assert_eq!(r.history.len(), k + 1);
                     metrics = r.metrics;

@@ -295,10 +295,12 @@ impl Arap {
         arap_energy(&self.topology, &self.faces, &self.flat, &self.cot, &rotations, uv)
     }
 
-    /// Runs ARAP from the initial map [`arap_initial_map`].
+    /// Runs ARAP from [`arap_start`] (LSCM unless it folds), as libigl and
+    /// CGAL start it. [`Arap::solve_from`] with [`arap_initial_map`] is the
+    /// paper's Table 2 setting instead, the start ARAP++ has.
     pub fn solve(&self) -> Result<DiskResult, MeshError> {
         let start = Instant::now();
-        let initial = arap_initial_map(&self.positions, &self.faces)?;
+        let initial = arap_start(&self.positions, &self.faces)?;
         let init_seconds = start.elapsed().as_secs_f64();
         let mut result = self.solve_from(&initial)?;
         // The initial map is part of the precomputation, as in Algorithm 1 line 3.
@@ -420,6 +422,25 @@ pub fn arap_initial_map(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Result<Ve
     let weights = ring_weights(Weights::ShapePreserving, &topology, &geometry, &rings);
     let area: f64 = lengths.iter().map(|&l| triangle_area(l)).sum();
     initial_map(&topology, positions, &weights, &topology.boundary_loops[0], area)
+}
+
+/// The start of [`Arap::solve`]: LSCM with its automatic pins when it is
+/// flip-free and non-degenerate, else [`arap_initial_map`].
+///
+/// LSCM is a similarity wherever the surface is developable, so on such a
+/// surface ARAP starts from a rigid map up to scale and one iteration removes
+/// the scale. From Floater's map with the boundary on a circle, a non-convex
+/// planar disk is still far from rigid after the default five iterations
+/// (local/global converges linearly); LSCM can fold on hard meshes, where
+/// Floater's map (a bijection) is the fallback.
+pub fn arap_start(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Result<Vec<[f64; 2]>, MeshError> {
+    if let Ok(l) = lscm(positions, faces, None) {
+        let m = distortion_per_vertex(positions, faces, &l.uv)?;
+        if m.flipped == 0 && m.degenerate == 0 && l.uv.iter().all(|p| p[0].is_finite() && p[1].is_finite()) {
+            return Ok(l.uv);
+        }
+    }
+    arap_initial_map(positions, faces)
 }
 
 /// One-shot ARAP (Liu et al. 2008): [`Arap::new`] then [`Arap::solve`].

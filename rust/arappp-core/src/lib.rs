@@ -35,6 +35,7 @@ pub mod holes;
 pub mod arap;
 pub mod noflip;
 pub mod polish;
+pub mod pinstart;
 
 pub use error::MeshError;
 pub use metrics::{distortion, distortion_per_vertex, Metrics};

@@ -351,6 +351,16 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
     plain_options.no_flip = false;
     plain_options.stretch_theta = None;
     let mut solver = Solver::with_topology(positions, faces, topology, pins, &plain_options)?;
+    // Pins set onto the initial map can fold it, and every stage below needs
+    // a flip-free start: move the pins there without a fold instead.
+    if !pins.is_empty() && !(signed_area_min(faces, solver.initial_uv()) > 0.0) {
+        let unsnapped = solver.unsnapped_initial_uv().map(<[_]>::to_vec);
+        if let Some(start) = unsnapped {
+            if let Some(uv) = crate::pinstart::flip_free_pinned_start(positions, faces, pins, &start)? {
+                solver.set_initial_map_holding_pins(uv);
+            }
+        }
+    }
     let plain = solver.solve()?;
     let plain_metrics = plain.metrics;
     let plain_valid = valid(&plain_metrics) && signed_area_min(faces, &plain.uv) > 0.0;
@@ -450,6 +460,14 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
         }
     }
 
+    // Pins mirrored against the surface admit no flip-free map. The pins
+    // still hold: the map with the fewest flipped faces comes back, and its
+    // `flipped` count is what the pins force.
+    if pool.best.is_none() && !pins.is_empty() {
+        let init = init_run()?;
+        let fewest = if init.metrics.flipped < report.result.metrics.flipped { init } else { report.result.clone() };
+        pool.best = Some((Stage::Plain, fewest));
+    }
     let Some((stage, mut result)) = pool.best else {
         // Name the face that makes it impossible: a zero-area 3D triangle
         // (every candidate's L² stretch is then infinite), else one the

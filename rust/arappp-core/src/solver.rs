@@ -107,6 +107,8 @@ pub struct Solver {
     /// 3D area of the face of each slot's ring triangle (0 if none), for μ of §4.6.
     slot_area: Vec<f64>,
     init_uv: Vec<[f64; 2]>,
+    /// `init_uv` before the pinned vertices were set to their pins.
+    unsnapped_init: Option<Vec<[f64; 2]>>,
     /// 3D side of the metrics, measured at every iteration.
     surface: SurfaceReference,
     pins: Vec<Pin>,
@@ -268,6 +270,7 @@ impl Solver {
             twin,
             slot_area,
             init_uv,
+            unsnapped_init: None,
             surface,
             pins: pins.to_vec(),
             candidates,
@@ -318,7 +321,16 @@ impl Solver {
     }
 
     /// Moves the initial map onto the pins: a translation for one pin, the
-    /// least-squares similarity for two or more.
+    /// least-squares similarity for two, and for three or more the
+    /// least-squares affine map when it keeps the orientation (else the
+    /// similarity). Then each pinned vertex is set to its pin.
+    ///
+    /// An affine map of a flip-free map is flip-free when its determinant is
+    /// positive, and it fits three pins exactly: pins that lie the way the
+    /// surface lies (a stretch, a shear, an offset) then need no snapping, and
+    /// the start stays flip-free. The map before the snap is kept
+    /// ([`Solver::unsnapped_initial_uv`]) for the flip-free stages to move
+    /// from when snapping folds it.
     fn align_initial_map_to_pins(&mut self) {
         if self.pins.is_empty() {
             return;
@@ -333,20 +345,58 @@ impl Solver {
         let (ms, md) = (mean(&src), mean(&dst));
         // Complex least squares: d − md ≈ z·(s − ms), z = Σ conj(s')·d' / Σ|s'|².
         let (mut re, mut im, mut nn) = (0.0, 0.0, 0.0);
+        // Affine least squares: d' ≈ A s', A = (Σ d' s'ᵀ)(Σ s' s'ᵀ)⁻¹.
+        let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+        let mut ds = [[0.0; 2]; 2];
         for (s, d) in src.iter().zip(&dst) {
             let (sx, sy, dx, dy) = (s[0] - ms[0], s[1] - ms[1], d[0] - md[0], d[1] - md[1]);
             re += sx * dx + sy * dy;
             im += sx * dy - sy * dx;
             nn += sx * sx + sy * sy;
+            sxx += sx * sx;
+            sxy += sx * sy;
+            syy += sy * sy;
+            ds[0][0] += dx * sx;
+            ds[0][1] += dx * sy;
+            ds[1][0] += dy * sx;
+            ds[1][1] += dy * sy;
         }
         let (zr, zi) = if self.pins.len() >= 2 && nn > 0.0 { (re / nn, im / nn) } else { (1.0, 0.0) };
+        let mut a = [[zr, -zi], [zi, zr]];
+        let gram = sxx * syy - sxy * sxy;
+        // Collinear pins (in the start map) leave the affine map undetermined.
+        if self.pins.len() >= 3 && gram > 1e-12 * nn * nn {
+            let inv = [[syy / gram, -sxy / gram], [-sxy / gram, sxx / gram]];
+            let affine = [
+                [ds[0][0] * inv[0][0] + ds[0][1] * inv[1][0], ds[0][0] * inv[0][1] + ds[0][1] * inv[1][1]],
+                [ds[1][0] * inv[0][0] + ds[1][1] * inv[1][0], ds[1][0] * inv[0][1] + ds[1][1] * inv[1][1]],
+            ];
+            if affine[0][0] * affine[1][1] - affine[0][1] * affine[1][0] > 0.0 {
+                a = affine;
+            }
+        }
         for p in self.init_uv.iter_mut() {
             let (x, y) = (p[0] - ms[0], p[1] - ms[1]);
-            *p = [md[0] + zr * x - zi * y, md[1] + zi * x + zr * y];
+            *p = [md[0] + a[0][0] * x + a[0][1] * y, md[1] + a[1][0] * x + a[1][1] * y];
         }
+        self.unsnapped_init = Some(self.init_uv.clone());
         for &(v, uv) in &self.pins {
             self.init_uv[v as usize] = uv;
         }
+    }
+
+    /// Replaces the initial map by `uv`, which already has every pinned vertex
+    /// at its pin (no alignment, which could only round it off the pins).
+    pub(crate) fn set_initial_map_holding_pins(&mut self, uv: Vec<[f64; 2]>) {
+        debug_assert!(self.pins.iter().all(|&(v, p)| uv[v as usize] == p));
+        self.init_uv = uv;
+    }
+
+    /// The initial map moved onto the pins before each pinned vertex was
+    /// set to its pin (`None` without pins): flip-free whenever the initial
+    /// map is.
+    pub fn unsnapped_initial_uv(&self) -> Option<&[[f64; 2]]> {
+        self.unsnapped_init.as_deref()
     }
 
     /// Factors the global matrix with `fixed` held (§4.3): Eq. (6) rows

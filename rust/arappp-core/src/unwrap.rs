@@ -62,6 +62,11 @@ pub struct IslandReport {
     pub auto_seam_length: f64,
     /// Pins applied to the island (one per pinned local vertex copy).
     pub pins: usize,
+    /// Faces the pins force to flip: with `no_flip`, the flipped faces of a
+    /// pinned island's map, which is flip-free whenever its pins allow one
+    /// (pins mirrored against the surface do not). 0 without pins or without
+    /// `no_flip`.
+    pub pin_flips: usize,
     /// For an island set apart because its one face duplicates others (same
     /// three vertices, either orientation): the input ids of those others.
     /// Empty for every other island.
@@ -82,6 +87,7 @@ impl IslandReport {
             auto_seams: Vec::new(),
             auto_seam_length: 0.0,
             pins: 0,
+            pin_flips: 0,
             duplicate_of: Vec::new(),
         }
     }
@@ -452,7 +458,11 @@ fn solve_island(
     report.timings = result.timings;
 
     let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| result.uv[v as usize])).collect();
-    report.metrics = Some(distortion(&solve_positions, solve_faces, &corner_uv)?);
+    let metrics = distortion(&solve_positions, solve_faces, &corner_uv)?;
+    if options.no_flip && !pins.is_empty() {
+        report.pin_flips = metrics.flipped;
+    }
+    report.metrics = Some(metrics);
     Ok(corner_uv)
 }
 

@@ -261,12 +261,35 @@ fn arap_of_a_planar_disk_is_a_rigid_motion() {
             assert!((l3 - l2).abs() < 1e-9 * l3.max(1.0), "edge ({a},{b}): {l3} vs {l2}");
         }
     }
-    // The one-shot entry starts from Floater's map on a circle, far from rigid for an
-    // L shape; local/global converges only linearly from there, but it must improve.
-    let one = arap(&pos, &faces, &Options::default().with_max_iterations(20).with_tolerance(0.0)).unwrap();
+    // From Floater's map on a circle (the paper's start), far from rigid for an L shape,
+    // local/global converges only linearly, but it must improve.
+    let floater = arappp_core::arap::arap_initial_map(&pos, &faces).unwrap();
+    let solver = Arap::new(&pos, &faces, &Options::default().with_max_iterations(20).with_tolerance(0.0)).unwrap();
+    let one = solver.solve_from(&floater).unwrap();
     let (first, last) = (one.history[0].metrics, one.metrics);
     eprintln!("ARAP planar L-disk from the circle map: {first:?} -> {last:?}");
     assert!(last.angle < 0.5 * first.angle && last.area < 0.5 * first.area && last.flipped == 0, "{first:?} -> {last:?}");
+}
+
+#[test]
+fn arap_with_defaults_reproduces_a_plane() {
+    // About 400 points of a jittered (Delaunay-like) L-shaped disk on a tilted plane.
+    let (p, faces) = grid(24, 20, 0.3, 5, |i, j| !(i >= 12 && j >= 10));
+    let pos = on_tilted_plane(&p);
+    assert!((380..=420).contains(&pos.len()), "{} points", pos.len());
+    let r = arap(&pos, &faces, &Options::default()).unwrap();
+    let m = r.metrics;
+    eprintln!("ARAP defaults on a planar L-disk: {m:?} after {} iterations", r.history.len() - 1);
+    assert!(m.angle < 1e-6, "angle {}", m.angle);
+    assert!(m.area < 1e-6, "area {}", m.area);
+    assert_eq!(m.flipped, 0);
+    // Rigid, not just similar: the 3D edge lengths are kept.
+    for f in &faces {
+        let (a, b) = (f[0] as usize, f[1] as usize);
+        let l3 = dot(sub(pos[a], pos[b]), sub(pos[a], pos[b])).sqrt();
+        let l2 = (r.uv[a][0] - r.uv[b][0]).hypot(r.uv[a][1] - r.uv[b][1]);
+        assert!((l3 - l2).abs() < 1e-6 * l3, "edge ({a},{b}): {l3} vs {l2}");
+    }
 }
 
 /// Liu et al. (2008), Eq. (3) with its ½: E = ½ Σ_t Σ_e cot θ_t^e ‖Δu − L_t Δx‖²,
@@ -314,7 +337,7 @@ fn arap_energy_is_liu_et_al_energy() {
     let r = solver.solve().unwrap();
     assert_eq!(r.history.len(), 5);
     for h in [&r.history[0], r.history.last().unwrap()] {
-        let uv = if h.iteration == 0 { arappp_core::arap::arap_initial_map(&pos, &faces).unwrap() } else { r.uv.clone() };
+        let uv = if h.iteration == 0 { arappp_core::arap::arap_start(&pos, &faces).unwrap() } else { r.uv.clone() };
         let liu = liu_energy(&pos, &faces, &uv);
         eprintln!("iteration {}: W (§4.2 special case) = {:.12e}, 2·E_Liu = {:.12e}", h.iteration, h.energy, 2.0 * liu);
         assert!(liu > 1e-8, "a curved mesh has ARAP energy, got {liu}");

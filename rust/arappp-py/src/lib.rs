@@ -268,6 +268,7 @@ fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, Py
         i.set_item("auto_seams", auto_seams.reshape([island.auto_seams.len(), 2])?)?;
         i.set_item("auto_seam_length", island.auto_seam_length)?;
         i.set_item("pins", island.pins)?;
+        i.set_item("pin_flips", island.pin_flips)?;
         i.set_item("duplicate_of", PyArray1::from_slice(py, &island.duplicate_of))?;
         islands.append(i)?;
     }
@@ -410,6 +411,7 @@ fn disk_dict<'py>(
     island.set_item("auto_seams", numpy::PyArray2::<u32>::zeros(py, [0, 2], false))?;
     island.set_item("auto_seam_length", 0.0)?;
     island.set_item("pins", 0)?;
+    island.set_item("pin_flips", 0)?;
     island.set_item("duplicate_of", PyArray1::<u32>::zeros(py, [0], false))?;
     d.set_item("islands", PyList::new(py, [island])?)?;
     Ok(d)
