@@ -72,14 +72,15 @@ def test_many_pins_off_the_start_map_are_reached_without_a_fold(field_and_map, s
 
 
 def test_mirrored_pins_are_held_and_the_forced_flips_reported(field_and_map):
+    # The three corners of one face pinned at their own UVs mirrored in u: every map that holds
+    # them flips that face, so no flip-free map exists.
     v, f, uv = field_and_map
-    n = 65
-    pins = pins_from(uv, [0, n * n // 2 + 32, n * n - 1, 40], mirror=True, offsets=0.0)
+    pins = {int(p): (float(-uv[p, 0]), float(uv[p, 1])) for p in f[2000]}
     result = arappp.unwrap(v, f, pins=pins)  # must not raise: the island is never failed for its pins
     assert result.ok
     assert_pins_held(result, f, pins)
     island = result.islands[0]
     flipped = int((signed_areas(result.uv) < 0).sum())
-    assert flipped > 0  # a mirrored pin layout admits no flip-free map
+    assert flipped >= 1 and signed_areas(result.uv[2000:2001])[0] < 0
     assert island.pin_flips == island.metrics["flipped"] == flipped
     assert result.pin_flips == flipped
