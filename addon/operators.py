@@ -359,16 +359,38 @@ class UV_OT_arappp_unwrap(Operator):
         parts.append("{} flipped".format(flipped))
         if failed:
             parts.append("{} skipped".format(len(failed)))
+        # Faces that cost only themselves: duplicates (each unwrapped on its own) and pins that
+        # force flips (held anyway). Named here, since the numbers above do not show them.
+        notes = []
+        duplicates = []
+        pin_flips = 0
+        for ob, bm, uv_layer, mesh, ok in written:
+            groups = list(mesh.duplicates or []) + [g for island in ok for g in island.duplicates]
+            if groups:
+                duplicates.append((ob.name, groups))
+                shown = "; ".join("faces " + _and(g) for g in groups[:5])
+                more = " and {} more groups".format(len(groups) - 5) if len(groups) > 5 else ""
+                notes.append("ARAP++: duplicate faces on \"{}\" (same vertices), each unwrapped as an island "
+                             "of its own: {}{}".format(ob.name, shown, more))
+            for island in ok:
+                if island.pin_flips:
+                    pin_flips += island.pin_flips
+                    notes.append("ARAP++: the pins of {} on \"{}\" allow no flip-free map: they force {} "
+                                 "flipped triangle{} (pins held)".format(island.describe(), ob.name, island.pin_flips,
+                                                                     "" if island.pin_flips == 1 else "s"))
         # Kept for scripts (the batch tool, tests) that want numbers rather than the status text.
         global last_summary
         last_summary = dict(
             islands=n_ok, faces=n_faces, triangles=n_tris, seconds=seconds, flipped=flipped,
             finite=finite, failed=[(ob.name, len(isl.faces), isl.error) for ob, _bm, _uvl, isl in failed],
+            duplicates=duplicates, pin_flips=pin_flips,
             options=dict(options, pack_islands=self.pack_islands, margin=self.margin,
                          pack_shape=self.pack_shape, correct_aspect=self.correct_aspect),
             **{k: (v[0] / v[1] if v[1] else None) for k, v in weighted.items()},
         )
         self.report({'INFO'}, ", ".join(parts))
+        for note in notes:
+            self.report({'WARNING'}, note)
         # A panic in the core is a bug to report, not a property of the mesh: always an ERROR, never
         # cut off by the limit (and from a script bpy.ops then raises, so batch runs notice it).
         for ob, _bm, _uvl, island in failed:
@@ -386,6 +408,12 @@ class UV_OT_arappp_unwrap(Operator):
 
 # Summary of the most recent run in this session; see ``_report``.
 last_summary = None
+
+
+def _and(ids):
+    """"3 and 7", "3, 7 and 9"."""
+    ids = [str(i) for i in ids]
+    return ids[0] if len(ids) == 1 else "{} and {}".format(", ".join(ids[:-1]), ids[-1])
 
 
 def _count(n):

@@ -20,7 +20,7 @@ class Island:
     """One UV island: selected faces connected across non-seam edges."""
 
     __slots__ = ("obj_name", "faces", "error", "corners", "uv", "lo", "hi", "tri_corners", "metrics",
-                 "has_pins", "tri_count", "index", "internal_error")
+                 "has_pins", "tri_count", "index", "internal_error", "pin_flips", "duplicates")
 
     def __init__(self, obj_name, faces, index=0):
         self.obj_name = obj_name
@@ -43,6 +43,12 @@ class Island:
         self.metrics = None
         self.has_pins = False
         self.tri_count = 0
+        # Faces the island's pins force to flip (the pins allow no flip-free map); 0 otherwise.
+        self.pin_flips = 0
+        # Groups of Blender faces whose triangles duplicate each other inside this island (each
+        # triangle was unwrapped on its own); duplicate faces proper are split off by
+        # ``collect_islands`` and listed in ``MeshData.duplicates``.
+        self.duplicates = []
 
     def describe(self):
         """"island 2 (16 faces, e.g. face 5)": face indices are Blender's, as the user sees them."""
@@ -61,7 +67,7 @@ class MeshData:
 
     __slots__ = ("n_verts", "n_edges", "n_faces", "n_corners", "co", "face_start", "face_len",
                  "face_of_corner", "corner_vert", "corner_edge", "edge_verts", "seam", "selected",
-                 "n_selected", "pin", "pin_uv", "tri_corners", "tri_start", "_scratch")
+                 "n_selected", "pin", "pin_uv", "tri_corners", "tri_start", "_scratch", "duplicates")
 
     def scratch(self, kind):
         """A vertex-, edge- or corner-sized int32 map, -1 everywhere; reset what you set after use.
@@ -185,6 +191,7 @@ def read_mesh(ob, bm):
     try:
         m = MeshData()
         m._scratch = None
+        m.duplicates = []
         nv, ne, nf, nc = len(me.vertices), len(me.edges), len(me.polygons), len(me.loops)
         m.n_verts, m.n_edges, m.n_faces, m.n_corners = nv, ne, nf, nc
         if ob.data.shape_keys is not None:
@@ -281,6 +288,7 @@ def read_mesh_bmesh(bm):
     bm.edges.index_update()
     m = MeshData()
     m._scratch = None
+    m.duplicates = []
     m.n_verts, m.n_edges, m.n_faces = len(bm.verts), len(bm.edges), len(bm.faces)
     m.co = np.array([v.co[:] for v in bm.verts], dtype=np.float32).reshape(-1, 3)
     lens = np.array([len(f.loops) for f in bm.faces], dtype=np.int64)
@@ -330,11 +338,15 @@ def collect_islands(mesh, obj_name):
 
     An edge joins two faces of an island only when it is not a seam and exactly two selected faces
     use it: the edge of the selection and non-manifold edges therefore split islands too. Islands
-    come in the order of their lowest face, each grown depth-first from it.
+    come in the order of their lowest face, each grown depth-first from it. Selected faces with the
+    same edges (duplicates) are islands of one face each; their groups go to ``mesh.duplicates``
+    for the report.
     """
     import arappp
-    groups = arappp.face_islands(mesh.face_start, mesh.corner_edge, selected=mesh.selected,
-                                 seam=mesh.seam, edge_count=mesh.n_edges)
+    groups, duplicates = arappp.face_islands(mesh.face_start, mesh.corner_edge, selected=mesh.selected,
+                                             seam=mesh.seam, edge_count=mesh.n_edges,
+                                             return_duplicates=True)
+    mesh.duplicates = [g.tolist() for g in duplicates]
     return [Island(obj_name, faces, k + 1) for k, faces in enumerate(groups)]
 
 
@@ -574,6 +586,10 @@ def unwrap_island(arappp, island, mesh, options):
     island.lo, island.hi = _bounds(uv)
     island.tri_corners = tri_corners
     island.metrics = dict(getattr(result, "metrics", None) or {})
+    island.pin_flips = int(getattr(result, "pin_flips", 0) or 0)
+    tri_faces = mesh.face_of_corner[tri_corners[:, 0]]
+    island.duplicates = [sorted({int(tri_faces[t]) for t in group})
+                         for group in (getattr(result, "duplicate_faces", None) or [])]
 
 
 def _bounds(uv):

@@ -7,12 +7,21 @@ PYTHONPATH) share it.
 import numpy as np
 
 
+def duplicate_groups_reference(face_start, corner_edge, selected):
+    """Groups (sorted, by first face) of selected faces with the same edges."""
+    keys: dict[tuple, list[int]] = {}
+    for f in np.flatnonzero(np.asarray(selected, dtype=bool)).tolist():
+        keys.setdefault(tuple(sorted(np.asarray(corner_edge)[face_start[f]:face_start[f + 1]].tolist())), []).append(f)
+    return sorted(g for g in keys.values() if len(g) > 1)
+
+
 def face_islands_reference(face_start, corner_edge, n_edges, selected, seam):
     """Islands of the selected faces as lists of face ids, in the order the add-on always used.
 
     An edge joins two faces of an island only when it is not a seam and exactly two selected
     corners use it. Islands come in the order of their lowest face, each grown depth-first from it
-    (a face's neighbours pushed in its corner order, the last pushed visited first).
+    (a face's neighbours pushed in its corner order, the last pushed visited first). A selected
+    face with the same edges as another selected face (a duplicate) joins nothing.
     """
     face_start = np.asarray(face_start, dtype=np.int64)
     corner_edge = np.asarray(corner_edge, dtype=np.int64)
@@ -29,6 +38,13 @@ def face_islands_reference(face_start, corner_edge, n_edges, selected, seam):
     other = np.full(n_corners, -1, dtype=np.int64)
     other[pairs[:, 0]] = face_of_corner[pairs[:, 1]]
     other[pairs[:, 1]] = face_of_corner[pairs[:, 0]]
+    keys: dict[tuple, list[int]] = {}
+    for f in np.flatnonzero(selected).tolist():
+        keys.setdefault(tuple(sorted(corner_edge[face_start[f]:face_start[f + 1]].tolist())), []).append(f)
+    for group in keys.values():
+        if len(group) > 1:
+            for f in group:
+                other[face_start[f]:face_start[f + 1]] = -1
     has = other >= 0
     nb = other[has].tolist()
     nb_start = np.concatenate(([0], np.cumsum(np.bincount(face_of_corner[has],

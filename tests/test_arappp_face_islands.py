@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import arappp
-from island_reference import corner_arrays, face_islands_reference
+from island_reference import corner_arrays, duplicate_groups_reference, face_islands_reference
 
 
 def random_polygons(rng, n_verts, n_faces):
@@ -48,9 +48,11 @@ def check(faces, rng, p_seam, p_selected):
     seam = rng.random(n_edges) < p_seam
     selected = rng.random(len(faces)) < p_selected
     ref = face_islands_reference(face_start, corner_edge, n_edges, selected, seam)
-    got = arappp.face_islands(face_start, corner_edge, selected=selected, seam=seam, edge_count=n_edges)
+    got, dups = arappp.face_islands(face_start, corner_edge, selected=selected, seam=seam, edge_count=n_edges,
+                                    return_duplicates=True)
     assert [g.tolist() for g in got] == ref
     assert all(g.dtype == np.int64 for g in got)
+    assert [g.tolist() for g in dups] == duplicate_groups_reference(face_start, corner_edge, selected)
     return ref
 
 
@@ -144,3 +146,17 @@ def test_runs_without_the_gil():
     if elapsed < 0.1:
         pytest.skip(f"face_islands took only {elapsed:.3f} s: too short to observe the GIL")
     assert during >= threshold(elapsed), (during, elapsed)
+
+
+def test_duplicate_faces_are_islands_of_their_own():
+    # A strip of three quads; quad 1 repeated as it is and reversed.
+    faces = [[0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [1, 2, 6, 5], [5, 6, 2, 1]]
+    face_start, corner_edge, n_edges = corner_arrays(faces)
+    islands, dups = arappp.face_islands(face_start, corner_edge, return_duplicates=True)
+    assert [g.tolist() for g in dups] == [[1, 3, 4]]
+    # The quads either side keep to themselves (the copies' edges have three or more users anyway).
+    assert [g.tolist() for g in islands] == [[0], [1], [2], [3], [4]]
+    # Unselect two copies: the third is an ordinary face again and joins its neighbours.
+    islands, dups = arappp.face_islands(face_start, corner_edge, selected=[True, True, True, False, False],
+                                        return_duplicates=True)
+    assert dups == [] and [sorted(g.tolist()) for g in islands] == [[0, 1, 2]]

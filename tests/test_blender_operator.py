@@ -463,3 +463,87 @@ emit(dict(status=sorted(status), ratio=w / h))
         assert 0.45 < res["ratio"] < 0.55, res
     else:
         assert 0.9 < res["ratio"] < 1.1, res
+
+
+def test_duplicate_faces_cost_only_themselves_and_are_named(tmp_path):
+    """Two triangles on the same three vertices (as some downloaded files have them) must not cost
+    the island around them: every island is unwrapped and the warning names the faces."""
+    res, out = run_in_blender(PRELUDE + """
+verts = [(x * 0.25, y * 0.25, 0.1 * math.sin(x)) for y in range(5) for x in range(5)]
+faces = []
+for j in range(4):
+    for i in range(4):
+        a = j * 5 + i
+        faces += [(a, a + 1, a + 6), (a, a + 6, a + 5)]
+n = len(faces)
+faces.append(faces[10])          # an interior face repeated as it is: face n
+faces.append(faces[0][::-1])     # a boundary face repeated reversed: face n + 1
+me = bpy.data.meshes.new("Dup")
+me.from_pydata(verts, [], faces)  # no validate(): it would delete the duplicates
+me.update()
+ob = bpy.data.objects.new("Dup", me)
+bpy.context.scene.collection.objects.link(ob)
+enter_edit([ob])
+status = bpy.ops.uv.arappp_unwrap()
+bpy.ops.object.mode_set(mode='OBJECT')
+flipped, finite = flipped_and_finite(ob)
+emit(dict(status=sorted(status), n=n, polys=len(ob.data.polygons), finite=finite, flipped=flipped,
+          summary=ops_mod.last_summary))
+""", tmp_path)
+    n = res["n"]
+    assert res["polys"] == n + 2, "the test mesh must keep its duplicates"
+    assert res["status"] == ["FINISHED"]
+    assert res["summary"]["failed"] == [], res["summary"]["failed"]
+    assert res["summary"]["faces"] == n + 2 and res["finite"] and res["flipped"] == 0
+    assert res["summary"]["duplicates"] == [["Dup", [[0, n + 1], [10, n]]]]
+    warnings = [l for l in out.splitlines() if l.startswith("Warning:") and "duplicate" in l]
+    assert len(warnings) == 1, out[-3000:]
+    assert '"Dup"' in warnings[0]
+    assert "faces 0 and {}".format(n + 1) in warnings[0] and "faces 10 and {}".format(n) in warnings[0]
+
+
+def test_pins_that_force_flips_are_held_and_reported(tmp_path):
+    """Pins mirrored against the surface allow no flip-free map: the island is still unwrapped, the
+    pins hold, and a warning says how many triangles they force to flip."""
+    res, out = run_in_blender(PRELUDE + """
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=8, y_subdivisions=8, size=2.0)
+ob = bpy.context.object
+ob.name = "Mirrored"
+for v in ob.data.vertices:
+    v.co.z = 0.3 * math.sin(2.0 * v.co.x)
+bpy.ops.object.mode_set(mode='EDIT')
+bpy.ops.mesh.select_all(action='SELECT')
+bm = bmesh.from_edit_mesh(ob.data)
+bm.faces.ensure_lookup_table()
+uvl = bm.loops.layers.uv.active
+# One quad's four corners pinned at their (x, y) mirrored in x: both its triangles must flip.
+quad = bm.faces[27]
+pinned_verts = {v.index: (0.5 - 0.25 * v.co.x, 0.5 + 0.25 * v.co.y) for v in quad.verts}
+for f in bm.faces:
+    for l in f.loops:
+        if l.vert.index in pinned_verts:
+            l[uvl].uv = pinned_verts[l.vert.index]
+            l[uvl].pin_uv = True
+bmesh.update_edit_mesh(ob.data)
+bpy.ops.object.mode_set(mode='OBJECT')
+enter_edit([ob])
+status = bpy.ops.uv.arappp_unwrap()
+bpy.ops.object.mode_set(mode='OBJECT')
+me = ob.data
+pin_err = 0.0
+for p in me.polygons:
+    for li in p.loop_indices:
+        vi = me.loops[li].vertex_index
+        if vi in pinned_verts:
+            u, v = me.uv_layers.active.data[li].uv
+            pin_err = max(pin_err, abs(u - pinned_verts[vi][0]), abs(v - pinned_verts[vi][1]))
+emit(dict(status=sorted(status), pin_err=pin_err, summary=ops_mod.last_summary))
+""", tmp_path)
+    assert res["status"] == ["FINISHED"]
+    assert res["summary"]["failed"] == [], res["summary"]["failed"]
+    assert res["pin_err"] < 1e-5
+    assert res["summary"]["pin_flips"] >= 2
+    assert res["summary"]["flipped"] >= 2
+    warnings = [l for l in out.splitlines() if l.startswith("Warning:") and "Mirrored" in l]
+    assert len(warnings) == 1, out[-3000:]
+    assert "force {} flipped triangles".format(res["summary"]["pin_flips"]) in warnings[0]

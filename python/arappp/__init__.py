@@ -532,12 +532,15 @@ def face_islands(
     selected: npt.ArrayLike | None = None,
     seam: npt.ArrayLike | None = None,
     edge_count: int | None = None,
-) -> list[np.ndarray]:
+    return_duplicates: bool = False,
+) -> list[np.ndarray] | tuple[list[np.ndarray], list[np.ndarray]]:
     """The selected faces of a polygon mesh, split into islands as Blender's Unwrap splits them.
 
     Two selected faces are in one island when they share an edge that is not a
     seam and that exactly two selected face corners use: the edge of the
-    selection and non-manifold edges split islands too.
+    selection and non-manifold edges split islands too. A selected face with
+    the same edges as another selected face (a duplicate, either orientation)
+    is an island of its own, as is its copy.
 
     Args:
         face_start: (F + 1,) corner offsets; face ``f`` owns corners
@@ -549,12 +552,15 @@ def face_islands(
         seam: (E,) bool per edge; ``None`` means no seams.
         edge_count: E; defaults to ``len(seam)``, else one more than the
             largest edge in ``corner_edge``.
+        return_duplicates: also return the groups of duplicate faces.
 
     Returns:
         One int64 array of face ids per island. Islands come in the order of
         their lowest face; each lists its faces in the order of a depth-first
         walk from that face (a face's neighbours are pushed in corner order, the
-        last pushed is visited first).
+        last pushed is visited first). With ``return_duplicates``, the pair
+        ``(islands, duplicates)``: ``duplicates`` holds one increasing int64
+        array of face ids per group of selected faces on the same edges.
 
     The walk runs in the core with the GIL released.
     """
@@ -568,6 +574,10 @@ def face_islands(
     _check_count("edge_count", edge_count)
     sel = _flags(selected, "selected", n_faces)
     sm = _flags(seam, "seam", int(edge_count))
-    faces, starts = _arappp.face_islands(fs, ce, int(edge_count), sel, sm)
+    faces, starts, dup, dup_starts = _arappp.face_islands(fs, ce, int(edge_count), sel, sm)
     faces = faces.astype(np.int64)
-    return [faces[a:b] for a, b in zip(starts[:-1].tolist(), starts[1:].tolist())]
+    islands = [faces[a:b] for a, b in zip(starts[:-1].tolist(), starts[1:].tolist())]
+    if not return_duplicates:
+        return islands
+    dup = dup.astype(np.int64)
+    return islands, [dup[a:b] for a, b in zip(dup_starts[:-1].tolist(), dup_starts[1:].tolist())]

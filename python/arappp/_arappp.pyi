@@ -72,4 +72,6 @@ def face_islands(
     edge_count: int,
     selected: npt.NDArray[np.bool_] | None,
     seam: npt.NDArray[np.bool_] | None,
-) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32]]: ...
+) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], npt.NDArray[np.uint32], npt.NDArray[np.uint32]]:
+    """(faces, island_start, duplicate faces, duplicate group starts), CSR-style."""
+    ...

@@ -6,6 +6,13 @@
 //! seam and exactly two selected face corners use it; the edge of the
 //! selection and non-manifold edges therefore split islands too.
 //!
+//! A selected face with the same edges as another selected face (a duplicate,
+//! in either orientation) joins no island: it is an island of its own, as
+//! is its copy, so the other faces come out as if the copies were absent.
+//! Their edges are used by the copies and any neighbour, three or more
+//! corners, so nothing else joins them anyway; only the copies would join
+//! each other, and a pair of faces on the same vertices is not a surface.
+//!
 //! The order is part of the result: islands come in the order of their lowest
 //! face, and each island lists its faces in the order a depth-first walk from
 //! that face visits them (last pushed, first visited; a face's neighbours
@@ -23,6 +30,10 @@ pub struct FaceIslands {
     pub faces: Vec<u32>,
     /// Island `i` is `faces[island_start[i]..island_start[i + 1]]`; length islands + 1.
     pub island_start: Vec<u32>,
+    /// Groups of selected faces with the same edges (duplicates), each
+    /// increasing, groups by their first face. Each of these faces is an
+    /// island of its own.
+    pub duplicates: Vec<Vec<u32>>,
 }
 
 impl FaceIslands {
@@ -114,8 +125,14 @@ pub fn face_islands(
     drop(pending);
     drop(uses);
 
+    let duplicates = duplicate_faces(face_start, corner_edge, &is_selected);
+    for &f in duplicates.iter().flatten() {
+        for c in corners(f as usize) {
+            across[c] = NONE;
+        }
+    }
     let mut seen = vec![false; face_count];
-    let mut out = FaceIslands { faces: Vec::new(), island_start: vec![0] };
+    let mut out = FaceIslands { faces: Vec::new(), island_start: vec![0], duplicates };
     let mut stack = Vec::new();
     for f0 in 0..face_count {
         if !is_selected(f0) || seen[f0] {
@@ -135,6 +152,60 @@ pub fn face_islands(
         out.island_start.push(out.faces.len() as u32);
     }
     Ok(out)
+}
+
+/// Groups of selected faces that use the same set of edges.
+///
+/// Candidates are grouped by (corner count, smallest edge, largest edge, sum
+/// of edges) with no allocation per face, then compared edge by edge: real
+/// meshes have few candidates, so this costs one sort of fixed-size keys.
+fn duplicate_faces(face_start: &[u32], corner_edge: &[u32], is_selected: &dyn Fn(usize) -> bool) -> Vec<Vec<u32>> {
+    let face_count = face_start.len().saturating_sub(1);
+    let edges = |f: usize| &corner_edge[face_start[f] as usize..face_start[f + 1] as usize];
+    let mut keys: Vec<(u32, u32, u32, u64, u32)> = (0..face_count)
+        .filter(|&f| is_selected(f) && !edges(f).is_empty())
+        .map(|f| {
+            let e = edges(f);
+            let (lo, hi) = e.iter().fold((u32::MAX, 0), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+            (e.len() as u32, lo, hi, e.iter().map(|&x| x as u64).sum(), f as u32)
+        })
+        .collect();
+    keys.sort_unstable();
+    let mut groups: Vec<Vec<u32>> = Vec::new();
+    let sorted = |f: u32| {
+        let mut e = edges(f as usize).to_vec();
+        e.sort_unstable();
+        e
+    };
+    let mut s = 0;
+    while s < keys.len() {
+        let mut e = s + 1;
+        let key = |k: &(u32, u32, u32, u64, u32)| (k.0, k.1, k.2, k.3);
+        while e < keys.len() && key(&keys[e]) == key(&keys[s]) {
+            e += 1;
+        }
+        if e - s > 1 {
+            // Exact comparison within the candidate group (usually of two).
+            let mut members: Vec<(Vec<u32>, u32)> = keys[s..e].iter().map(|k| (sorted(k.4), k.4)).collect();
+            members.sort_unstable();
+            let mut a = 0;
+            while a < members.len() {
+                let mut b = a + 1;
+                while b < members.len() && members[b].0 == members[a].0 {
+                    b += 1;
+                }
+                if b - a > 1 {
+                    let mut group: Vec<u32> = members[a..b].iter().map(|m| m.1).collect();
+                    group.sort_unstable();
+                    groups.push(group);
+                }
+                a = b;
+            }
+        }
+        s = e;
+    }
+    groups.sort_unstable_by_key(|g| g[0]);
+    groups
 }
 
 #[cfg(test)]
@@ -193,6 +264,26 @@ mod tests {
         // With one of them unselected the other two join.
         let r = face_islands(&face_start, &corner_edge, 7, &[true, false, true], &[]).unwrap();
         assert_eq!(r.faces, vec![0, 2]);
+        assert_eq!(r.island_start, vec![0, 2]);
+    }
+
+    #[test]
+    fn duplicate_faces_are_islands_of_their_own() {
+        // Triangles 0 = (e0, e1, e2), 1 = (e2, e3, e4) sharing e2; face 2 repeats 0 (edges in
+        // another order, as the reversed face has them); face 3 repeats 1 but is not selected.
+        let face_start = vec![0, 3, 6, 9, 12];
+        let corner_edge = vec![0, 1, 2, 2, 3, 4, 2, 1, 0, 4, 3, 2];
+        let r = face_islands(&face_start, &corner_edge, 5, &[], &[]).unwrap();
+        assert_eq!(r.duplicates, vec![vec![0, 2], vec![1, 3]]);
+        assert_eq!(r.len(), 4);
+        let r = face_islands(&face_start, &corner_edge, 5, &[true, true, true, false], &[]).unwrap();
+        assert_eq!(r.duplicates, vec![vec![0, 2]]);
+        // Face 1 alone (its copy unselected) keeps edge 2 to itself and the copies of 0.
+        assert_eq!(r.island_start, vec![0, 1, 2, 3]);
+        assert_eq!(r.faces, vec![0, 1, 2]);
+        // Without its copies, face 1 joins face 0 as before.
+        let r = face_islands(&face_start, &corner_edge, 5, &[true, true, false, false], &[]).unwrap();
+        assert!(r.duplicates.is_empty());
         assert_eq!(r.island_start, vec![0, 2]);
     }
 

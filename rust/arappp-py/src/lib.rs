@@ -565,8 +565,9 @@ fn flags<'a>(array: &'a Option<PyReadonlyArray1<'_, bool>>, name: &str) -> PyRes
     }
 }
 
-/// (faces, island_start) of [`core::face_islands::FaceIslands`], as uint32 arrays.
-type IslandArrays<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
+/// (faces, island_start, duplicate faces, duplicate group starts) of
+/// [`core::face_islands::FaceIslands`], as uint32 arrays.
+type IslandArrays<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
 
 /// Native entry point behind `arappp.face_islands`: the selected faces of a
 /// polygon mesh split into islands.
@@ -589,7 +590,17 @@ fn face_islands<'py>(
         let corner_edge = corner_edge.to_u32("corner_edge")?;
         Ok(core::face_islands::face_islands(&face_start, &corner_edge, edge_count, selected, seam)?)
     })?;
-    Ok((PyArray1::from_vec(py, islands.faces), PyArray1::from_vec(py, islands.island_start)))
+    let mut group_start = vec![0u32];
+    for g in &islands.duplicates {
+        group_start.push(group_start[group_start.len() - 1] + g.len() as u32);
+    }
+    let grouped: Vec<u32> = islands.duplicates.concat();
+    Ok((
+        PyArray1::from_vec(py, islands.faces),
+        PyArray1::from_vec(py, islands.island_start),
+        PyArray1::from_vec(py, grouped),
+        PyArray1::from_vec(py, group_start),
+    ))
 }
 
 /// Raises the same way a panic inside the core would; lets the test suite
