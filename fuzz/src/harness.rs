@@ -635,10 +635,15 @@ pub fn check_unwrap(c: &Case) {
                             assert_eq!(uv[corner], want, "pin on vertex {} moved (face {f})", face[corner]);
                         }
                     }
-                    if c.options.no_flip {
+                    // Only pins that allow no flip-free map may leave flips, and they are counted.
+                    if c.options.no_flip && island.pin_flips == 0 {
                         let a = signed_area2(uv[0], uv[1], uv[2]);
                         assert!(a > 0.0, "no_flip: face {f} of island {k} has signed area {a} ({uv:?})");
                     }
+                }
+                if island.pin_flips > 0 {
+                    assert!(c.options.no_flip && island.pins > 0, "island {k}: pin_flips without pins or no_flip");
+                    assert_eq!(island.pin_flips, m.flipped + m.degenerate, "island {k}: pin_flips counts the map's flipped and degenerate faces");
                 }
             }
         }
@@ -669,7 +674,9 @@ pub fn check_disk(c: &Case) {
     for &(v, want) in &c.pins {
         assert_eq!(out.uv[v as usize], want, "pin on vertex {v} moved");
     }
-    if c.options.no_flip {
+    // Pins that allow no flip-free map come back held, with their flips counted; without pins
+    // the map is flip-free.
+    if c.options.no_flip && c.pins.is_empty() {
         let a = signed_area_min(&c.faces, &out.uv);
         assert!(a > 0.0, "no_flip: smallest signed area {a}");
     }

@@ -112,10 +112,10 @@ class Island:
     pins: int
     """Pins applied to the island (one per pinned vertex copy)."""
     pin_flips: int
-    """Faces the island's pins force to flip. With ``no_flip`` a pinned island is
-    flip-free whenever its pins allow it; pins mirrored against the surface do
-    not, and the map then comes back with the pins held and this many faces
-    flipped. 0 without pins or with ``no_flip=False``."""
+    """Faces the island's pins force to flip (or to zero area). With ``no_flip`` a
+    pinned island is flip-free whenever its pins allow it; pins mirrored against
+    the surface do not, and the map then comes back with the pins held and this
+    many faces flipped or degenerate. 0 without pins or with ``no_flip=False``."""
     duplicate_of: np.ndarray
     """uint32 input face ids on the same three vertices as this island's one face,
     when the island was set apart for being a duplicate (empty otherwise)."""

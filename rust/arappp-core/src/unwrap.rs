@@ -62,10 +62,10 @@ pub struct IslandReport {
     pub auto_seam_length: f64,
     /// Pins applied to the island (one per pinned local vertex copy).
     pub pins: usize,
-    /// Faces the pins force to flip: with `no_flip`, the flipped faces of a
-    /// pinned island's map, which is flip-free whenever its pins allow one
-    /// (pins mirrored against the surface do not). 0 without pins or without
-    /// `no_flip`.
+    /// Faces the pins force to flip (or to collapse): with `no_flip`, the
+    /// flipped and degenerate faces of a pinned island's map, which is
+    /// flip-free whenever its pins allow one (pins mirrored against the
+    /// surface do not). 0 without pins or without `no_flip`.
     pub pin_flips: usize,
     /// For an island set apart because its one face duplicates others (same
     /// three vertices, either orientation): the input ids of those others.
@@ -460,7 +460,7 @@ fn solve_island(
     let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| result.uv[v as usize])).collect();
     let metrics = distortion(&solve_positions, solve_faces, &corner_uv)?;
     if options.no_flip && !pins.is_empty() {
-        report.pin_flips = metrics.flipped;
+        report.pin_flips = metrics.flipped + metrics.degenerate;
     }
     report.metrics = Some(metrics);
     Ok(corner_uv)
