@@ -123,9 +123,21 @@ pub fn face_islands(
         }
     }
     drop(pending);
+    // A duplicate's edges are all used by its copy: each has a third user, or
+    // is a seam, or joins the copy. A face with none of these is no duplicate,
+    // so only the few others are compared (non-manifold, seam-side, paired).
+    let candidate = |f: usize| {
+        let cs = corners(f);
+        is_selected(f) && !cs.is_empty() && {
+            let first = across[cs.start];
+            cs.clone().any(|c| {
+                let e = corner_edge[c] as usize;
+                uses[e] >= 3 || (!seam.is_empty() && seam[e])
+            }) || (first != NONE && cs.clone().all(|c| across[c] == first))
+        }
+    };
+    let duplicates = duplicate_faces(face_start, corner_edge, &candidate);
     drop(uses);
-
-    let duplicates = duplicate_faces(face_start, corner_edge, &is_selected);
     for &f in duplicates.iter().flatten() {
         for c in corners(f as usize) {
             across[c] = NONE;
@@ -154,16 +166,16 @@ pub fn face_islands(
     Ok(out)
 }
 
-/// Groups of selected faces that use the same set of edges.
+/// Groups of faces among `is_candidate` that use the same set of edges.
 ///
 /// Candidates are grouped by (corner count, smallest edge, largest edge, sum
 /// of edges) with no allocation per face, then compared edge by edge: real
 /// meshes have few candidates, so this costs one sort of fixed-size keys.
-fn duplicate_faces(face_start: &[u32], corner_edge: &[u32], is_selected: &dyn Fn(usize) -> bool) -> Vec<Vec<u32>> {
+fn duplicate_faces(face_start: &[u32], corner_edge: &[u32], is_candidate: &dyn Fn(usize) -> bool) -> Vec<Vec<u32>> {
     let face_count = face_start.len().saturating_sub(1);
     let edges = |f: usize| &corner_edge[face_start[f] as usize..face_start[f + 1] as usize];
     let mut keys: Vec<(u32, u32, u32, u64, u32)> = (0..face_count)
-        .filter(|&f| is_selected(f) && !edges(f).is_empty())
+        .filter(|&f| !edges(f).is_empty() && is_candidate(f))
         .map(|f| {
             let e = edges(f);
             let (lo, hi) = e.iter().fold((u32::MAX, 0), |(lo, hi), &x| (lo.min(x), hi.max(x)));
