@@ -51,15 +51,16 @@ fn main() {
     }
     cases.extend(files);
     println!("threads: {}", rayon::current_num_threads());
-    println!("| mesh | faces | system | start | setup s | factor s | local s | solve s | total s | angle | area | flipped |");
+    println!("(setup includes the first factorization, run beside the start map: the phase columns overlap, and wall s can be less than their sum)");
+    println!("| mesh | faces | system | start | setup s | factor s | local s | solve s | wall s | angle | area | flipped |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, pos, faces) in &cases {
         let variants = [(GlobalSystem::Eq6, InitialMap::ShapePreserving), (GlobalSystem::Eq6, InitialMap::Auto), (GlobalSystem::Symmetric, InitialMap::ShapePreserving), (GlobalSystem::Auto, InitialMap::Auto)];
         for (system, start) in variants {
             let opts = Options::default().with_global_system(system).with_initial_map(start).with_max_iterations(5).with_tolerance(0.0).with_max_restarts(0);
             let t = Instant::now();
-            let mut s = Solver::new(pos, faces, &opts).expect("valid mesh");
-            let r = s.solve().expect("solve");
+            let mut s = Solver::new(pos, faces, &opts).unwrap_or_else(|e| fail(&format!("{name}: {e}")));
+            let r = s.solve().unwrap_or_else(|e| fail(&format!("{name}: {e}")));
             let wall = t.elapsed().as_secs_f64();
             let tm = r.timings;
             println!(
