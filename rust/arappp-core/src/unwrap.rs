@@ -1,8 +1,9 @@
 //! The unwrap of a mesh as Blender has it: seams, several islands, pins.
 //! Per-corner UVs (#F×3×2, input face order), Blender's per-loop model.
 //!
-//! The pipeline: validate the global input, [`cut_along_seams`], split into
-//! [`islands`], then per island (in parallel, each failure contained):
+//! The pipeline: validate the global input, set apart the faces that cannot
+//! belong to a surface (duplicates, faces repeating a vertex: one island
+//! each), [`cut_along_seams`], split into [`islands`], then per island (in parallel, each failure contained):
 //! orientation check, [`Topology::new`], automatic cut of closed and
 //! higher-genus islands ([`auto_cut`]) or a [`MeshError::ClosedIsland`]
 //! naming it, pins, and ARAP++ ([`crate::solver::arappp`], which dispatches
