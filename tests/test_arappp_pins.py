@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import height_field
+from conftest import grid_with_hole, height_field
 
 
 def signed_areas(uv: np.ndarray) -> np.ndarray:
@@ -84,3 +84,21 @@ def test_mirrored_pins_are_held_and_the_forced_flips_reported(field_and_map):
     assert flipped >= 1 and signed_areas(result.uv[2000:2001])[0] < 0
     assert island.pin_flips == island.metrics["flipped"] == flipped
     assert result.pin_flips == flipped
+
+
+def test_pins_on_an_island_with_a_hole_are_held():
+    # §4.5 flattens an island with holes as it is but cannot hold pins: the island is cut open
+    # between its holes (the cut comes back in auto_seams) instead of failing.
+    v, f = grid_with_hole(16)
+    free = arappp.unwrap(v, f)
+    assert free.islands[0].boundaries == 2 and len(free.islands[0].auto_seams) == 0
+    uv = np.zeros((len(v), 2))
+    uv[f.ravel()] = free.uv.reshape(-1, 2)
+    corners = [0, 16, 17 * 17 - 1]
+    pins = {p: (float(1.1 * uv[p, 0]), float(uv[p, 1])) for p in corners}
+    result = arappp.unwrap(v, f, pins=pins)
+    assert result.ok
+    island = result.islands[0]
+    assert len(island.auto_seams) > 0 and island.pin_flips == 0
+    assert_pins_held(result, f, pins)
+    assert result.metrics["flipped"] == 0 and (signed_areas(result.uv) > 0).all()

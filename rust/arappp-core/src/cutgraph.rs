@@ -84,10 +84,17 @@ pub fn cut_graph(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology
 
 /// [`cut_graph`] with explicit [`CutParams`].
 pub fn cut_graph_with(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology, params: &CutParams) -> CutGraph {
+    cut_graph_opening(positions, faces, topology, params, false)
+}
+
+/// The cut graph; with `open_holes` a genus-0 island with several boundary
+/// loops is cut too, along shortest paths joining its holes (the filled
+/// holes are the only terminals), for what §4.5 cannot take (pins).
+fn cut_graph_opening(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology, params: &CutParams, open_holes: bool) -> CutGraph {
     let genus = topology.genus();
     let boundaries = topology.boundary_loops.len();
     let mut graph = CutGraph { edges: Vec::new(), genus, boundaries, tips: Vec::new(), tip_curvature: Vec::new(), length: 0.0 };
-    if genus <= 0 && boundaries > 0 {
+    if genus <= 0 && boundaries > 0 && !(open_holes && boundaries > 1) {
         return graph;
     }
     let v_real = positions.len();
@@ -167,7 +174,7 @@ pub fn cut_graph_with(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Top
                 }
             }
         }
-    } else {
+    } else if boundaries == 0 {
         let (chosen, curvature) = tips(positions, faces, &edges, &defect, params);
         terminals = chosen.clone();
         graph.tip_curvature = chosen.iter().map(|&t| curvature[t as usize]).collect();
@@ -198,6 +205,18 @@ pub fn auto_cut(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology)
 /// [`auto_cut`] with explicit [`CutParams`].
 pub fn auto_cut_with(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology, params: &CutParams) -> Result<(CutMesh, CutGraph), String> {
     let graph = cut_graph_with(positions, faces, topology, params);
+    let cut = cut_along_seams(positions.len(), faces, &graph.edges).map_err(|e| e.to_string())?;
+    let cut_topology = Topology::new(cut.vertex_count(), &cut.faces).map_err(|e| e.to_string())?;
+    cut_topology.require_disk().map_err(|e| e.to_string())?;
+    Ok((cut, graph))
+}
+
+/// Cuts a genus-0 island with several boundary loops into a disk along
+/// shortest paths joining its holes, checked like [`auto_cut`]. The §4.5
+/// holes methods flatten such an island as it is but cannot hold pins; cut
+/// open, it is a disk that can.
+pub fn hole_cut(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology) -> Result<(CutMesh, CutGraph), String> {
+    let graph = cut_graph_opening(positions, faces, topology, &CutParams::default(), true);
     let cut = cut_along_seams(positions.len(), faces, &graph.edges).map_err(|e| e.to_string())?;
     let cut_topology = Topology::new(cut.vertex_count(), &cut.faces).map_err(|e| e.to_string())?;
     cut_topology.require_disk().map_err(|e| e.to_string())?;

@@ -28,7 +28,7 @@
 //! * Errors of an island name INPUT vertex and face ids, not local ones.
 
 use crate::cut::{cut_along_seams, CutMesh};
-use crate::cutgraph::{auto_cut, CutGraph};
+use crate::cutgraph::{auto_cut, hole_cut, CutGraph};
 use crate::error::MeshError;
 use crate::islands::{islands, orientation, Island};
 use crate::metrics::{distortion, Metrics};
@@ -413,9 +413,18 @@ fn solve_island(
     report.genus = Some(genus);
     report.boundaries = Some(boundaries);
 
-    // A disk, or genus 0 with holes (§4.5), goes to the solver as it is.
+    // A disk, or genus 0 with holes (§4.5), goes to the solver as it is;
+    // but §4.5 cannot hold pins, so a pinned island with holes is cut open
+    // between its holes (reported in `auto_seams`) rather than failed.
     let needs_cut = boundaries == 0 || genus > 0;
-    let recut: Option<CutMesh> = if needs_cut {
+    let pinned = (0..island.vertex_count()).any(|v| pin_uv[island.original_vertex[v] as usize].is_some());
+    let recut: Option<CutMesh> = if !needs_cut && boundaries > 1 && pinned {
+        let (cut, graph) = hole_cut(positions, &island.faces, &topology)
+            .map_err(|reason| MeshError::CutFailed { island: index, genus, boundaries, reason })?;
+        report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
+        report.auto_seam_length = graph.length;
+        Some(cut)
+    } else if needs_cut {
         if !options.auto_cut {
             return Err(MeshError::ClosedIsland { island: index, genus, boundaries });
         }

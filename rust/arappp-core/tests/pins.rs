@@ -66,3 +66,37 @@ fn mirrored_pins_come_back_held_with_their_flips() {
         assert_eq!(r.uv[v as usize], uv);
     }
 }
+
+#[test]
+fn pins_on_an_island_with_holes_cut_it_open_instead_of_failing_it() {
+    use arappp_core::unwrap;
+    // The field with two square holes: genus 0, three boundary loops.
+    let (p, f) = field();
+    let hole = |c: [f64; 2], t: &[u32; 3]| t.iter().all(|&v| (p[v as usize][0] - c[0]).abs() < 0.08 && (p[v as usize][1] - c[1]).abs() < 0.08);
+    let faces: Vec<[u32; 3]> = f.iter().copied().filter(|t| !hole([0.3, 0.3], t) && !hole([0.7, 0.6], t)).collect();
+    let options = Options::default().with_initial_map(InitialMap::Auto).with_no_flip(true);
+    let free = unwrap(&p, &faces, &[], &[], &options).unwrap();
+    assert_eq!(free.islands[0].boundaries, Some(3));
+    assert!(free.islands[0].auto_seams.is_empty(), "without pins the holes method takes the island as it is");
+    // Three vertices pinned at the free map's UVs, u stretched.
+    let uv_of = |v: u32| {
+        let (face, corner) = faces.iter().enumerate().find_map(|(k, t)| t.iter().position(|&w| w == v).map(|c| (k, c))).unwrap();
+        free.corner_uv[face][corner]
+    };
+    let pins: Vec<Pin> = [0u32, 64, 65 * 65 - 1].iter().map(|&v| (v, [1.1 * uv_of(v)[0], uv_of(v)[1]])).collect();
+    let u = unwrap(&p, &faces, &[], &pins, &options).unwrap();
+    let island = &u.islands[0];
+    assert!(island.error.is_none(), "{:?}", island.error);
+    assert!(!island.auto_seams.is_empty(), "the holes are cut open to hold the pins");
+    assert_eq!(island.pin_flips, 0);
+    for (k, t) in faces.iter().enumerate() {
+        let q = u.corner_uv[k];
+        let area = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[2][0] - q[0][0]) * (q[1][1] - q[0][1]);
+        assert!(area > 0.0, "face {k} flipped");
+        for c in 0..3 {
+            if let Some(&(_, want)) = pins.iter().find(|pin| pin.0 == t[c]) {
+                assert_eq!(q[c], want);
+            }
+        }
+    }
+}
