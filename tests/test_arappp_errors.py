@@ -299,3 +299,17 @@ class TestLocalDefects:
         assert bad.faces.tolist() == [18] and bad.error_kind == "RepeatedVertexInFace"
         assert "face 18 uses vertex 0 twice" in bad.error
         assert np.array_equal(result.uv[:18], arappp.unwrap(v, f).uv)
+
+    def test_non_finite_vertex_fails_only_the_faces_around_it(self):
+        v, f = grid(6, 6)
+        bad = 9  # interior: six faces around it
+        around = np.flatnonzero((f == bad).any(axis=1))
+        reference = arappp.unwrap(v, np.delete(f, around, axis=0))
+        v = v.copy()
+        v[bad, 2] = np.nan
+        result = arappp.unwrap(v, f, on_island_error="keep")
+        (failed,) = result.failed_islands
+        assert failed.faces.tolist() == around.tolist() and failed.error_kind == "NonFiniteCoordinate"
+        assert "vertex 9 has a non-finite coordinate" in failed.error
+        assert np.array_equal(np.delete(result.uv, around, axis=0), reference.uv)
+        assert result.unwrapped_faces == len(f) - len(around)

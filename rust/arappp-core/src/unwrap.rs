@@ -35,7 +35,7 @@ use crate::metrics::{distortion, Metrics};
 use crate::options::Options;
 use crate::solver::{IterationRecord, Timings};
 
-use crate::topology::{check_positions, Topology};
+use crate::topology::Topology;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -120,13 +120,14 @@ pub struct Unwrap {
 /// vertex ids) with ARAP++, holding `pins` exactly.
 ///
 /// Returns `Err` only for input that no island could survive: invalid
-/// options, an out-of-range face index, a non-finite coordinate, an empty
-/// mesh, a seam that is not an edge, an invalid pin (out of range, on no
+/// options, an out-of-range face index, an empty mesh, a seam that is not an edge, an invalid pin (out of range, on no
 /// face, non-finite, or the same vertex pinned to two UVs). An island that
 /// fails is reported in [`Unwrap::islands`] and never blocks the others.
 /// Faces on the same three vertices ([`Unwrap::duplicate_faces`]) are
 /// islands of one face each; a face that repeats a vertex is an island of
-/// its own that fails with [`MeshError::RepeatedVertexInFace`].
+/// its own that fails with [`MeshError::RepeatedVertexInFace`], and the faces
+/// around a vertex with a non-finite coordinate fail together with
+/// [`MeshError::NonFiniteCoordinate`], the rest of the mesh unwrapped.
 pub fn unwrap(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
@@ -139,7 +140,6 @@ pub fn unwrap(
     if positions.is_empty() || faces.is_empty() {
         return Err(MeshError::Empty { vertices: positions.len(), faces: faces.len() });
     }
-    check_positions(positions)?;
     if let Some(v) = options.fixed_vertex.filter(|&v| v as usize >= positions.len()) {
         return Err(MeshError::InvalidFixedVertex { vertex: v });
     }
@@ -151,13 +151,18 @@ pub fn unwrap(
         }
     }
     let pin_uv = pin_table(positions.len(), faces, pins)?;
-    let (parts, duplicate_faces) = split_islands(positions.len(), faces, seams)?;
+    let (parts, duplicate_faces) = split_islands(positions, faces, seams)?;
     let outcomes: Vec<(IslandReport, Vec<[[f64; 2]; 3]>)> = parts
         .par_iter()
         .enumerate()
         .map(|(k, part)| match part {
             Part::Island(island) => island_unwrap(k, island, positions, &pin_uv, options),
-            Part::Alone { face, duplicate_of, error } => alone_unwrap(k, *face, faces, duplicate_of, error, positions, &pin_uv, options),
+            Part::Alone { face, duplicate_of } => alone_unwrap(k, *face, faces, duplicate_of, positions, &pin_uv, options),
+            Part::Failed { faces, error } => {
+                let mut report = IslandReport::new(faces.clone());
+                report.error = Some(error.clone());
+                (report, vec![[[0.0; 2]; 3]; faces.len()])
+            }
         })
         .collect();
 
@@ -201,10 +206,11 @@ pub fn unwrap(
 enum Part {
     /// Connected faces after the cut at seams and non-manifold edges.
     Island(Island),
-    /// One face set apart: it duplicates `duplicate_of` (and is unwrapped
-    /// alone), or it cannot be a triangle at all (`error`, a face repeating a
-    /// vertex).
-    Alone { face: u32, duplicate_of: Vec<u32>, error: Option<MeshError> },
+    /// One face set apart because it duplicates `duplicate_of`, unwrapped alone.
+    Alone { face: u32, duplicate_of: Vec<u32> },
+    /// Faces that cannot be laid out at all: one repeating a vertex, or those
+    /// around a vertex with a non-finite coordinate.
+    Failed { faces: Vec<u32>, error: MeshError },
 }
 
 impl Part {
@@ -212,6 +218,7 @@ impl Part {
         match self {
             Part::Island(i) => i.face_ids[0],
             Part::Alone { face, .. } => *face,
+            Part::Failed { faces, .. } => faces[0],
         }
     }
 }
@@ -219,16 +226,21 @@ impl Part {
 /// The islands of `faces` cut along `seams`, ordered by their first input
 /// face, and the groups of duplicate faces.
 ///
-/// A face that repeats a vertex, or that has the same three vertices as
-/// another, is set apart before the cut, as its own part: glued in, a
-/// duplicate would make every edge it shares non-manifold and its island fail,
-/// and a repeated vertex would fail the island around it. Set apart first,
+/// A face that repeats a vertex, that uses a vertex with a non-finite
+/// coordinate, or that has the same three vertices as another, is set apart
+/// before the cut: glued in, a duplicate would make every edge it shares
+/// non-manifold and its island fail, and the others would fail the island
+/// around them. A duplicate is unwrapped on its own; the others fail as a
+/// part of their own (the faces around one bad vertex together). Set apart first,
 /// they leave the rest of the mesh exactly as if they were absent (the same
 /// cut vertices, so the same local numbering and the same UVs, bit for bit).
-fn split_islands(vertex_count: usize, faces: &[[u32; 3]], seams: &[[u32; 2]]) -> Result<(Vec<Part>, Vec<Vec<u32>>), MeshError> {
+fn split_islands(positions: &[[f64; 3]], faces: &[[u32; 3]], seams: &[[u32; 2]]) -> Result<(Vec<Part>, Vec<Vec<u32>>), MeshError> {
+    let vertex_count = positions.len();
     let groups = duplicate_groups(faces);
     let repeats = |f: &[u32; 3]| f[0] == f[1] || f[1] == f[2] || f[2] == f[0];
-    if groups.is_empty() && !faces.iter().any(repeats) {
+    let finite = |v: u32| positions[v as usize].iter().all(|c| c.is_finite());
+    let bad_vertex = |f: &[u32; 3]| f.iter().copied().filter(|&v| !finite(v)).min();
+    if groups.is_empty() && !faces.iter().any(|f| repeats(f) || bad_vertex(f).is_some()) {
         let cut = cut_along_seams(vertex_count, faces, seams)?;
         return Ok((islands(&cut).into_iter().map(Part::Island).collect(), groups));
     }
@@ -236,22 +248,41 @@ fn split_islands(vertex_count: usize, faces: &[[u32; 3]], seams: &[[u32; 2]]) ->
     for group in &groups {
         for &f in group {
             let others = group.iter().copied().filter(|&g| g != f).collect();
-            apart[f as usize] = Some(Part::Alone { face: f, duplicate_of: others, error: None });
+            apart[f as usize] = Some(Part::Alone { face: f, duplicate_of: others });
         }
     }
+    // The faces around each bad vertex, failed together.
+    let mut around: Vec<(u32, u32)> = Vec::new();
     for (f, face) in faces.iter().enumerate() {
-        if repeats(face) {
+        if let Some(v) = bad_vertex(face) {
+            around.push((v, f as u32));
+            apart[f] = None;
+        } else if repeats(face) {
             let vertex = if face[0] == face[1] || face[0] == face[2] { face[0] } else { face[1] };
             let error = MeshError::RepeatedVertexInFace { face: f, vertex, corners: *face };
-            apart[f] = Some(Part::Alone { face: f as u32, duplicate_of: Vec::new(), error: Some(error) });
+            apart[f] = Some(Part::Failed { faces: vec![f as u32], error });
         }
     }
-    let kept: Vec<u32> = (0..faces.len() as u32).filter(|&f| apart[f as usize].is_none()).collect();
+    around.sort_unstable();
+    let mut failed_around: Vec<Part> = Vec::new();
+    for chunk in around.chunk_by(|a, b| a.0 == b.0) {
+        let vertex = chunk[0].0 as usize;
+        let error = MeshError::NonFiniteCoordinate { vertex, position: positions[vertex] };
+        failed_around.push(Part::Failed { faces: chunk.iter().map(|x| x.1).collect(), error });
+    }
+    let is_apart: Vec<bool> = {
+        let mut a: Vec<bool> = apart.iter().map(Option::is_some).collect();
+        for &(_, f) in &around {
+            a[f as usize] = true;
+        }
+        a
+    };
+    let kept: Vec<u32> = (0..faces.len() as u32).filter(|&f| !is_apart[f as usize]).collect();
     let kept_faces: Vec<[u32; 3]> = kept.iter().map(|&f| faces[f as usize]).collect();
     // A seam on an edge that only set-apart faces have is still a valid seam
     // (it is an edge of the input); it has nothing left to cut.
     let edge_of = |face: &[u32; 3], (a, b): (u32, u32)| (0..3).any(|c| (face[c].min(face[(c + 1) % 3]), face[c].max(face[(c + 1) % 3])) == (a, b));
-    let set_apart: Vec<[u32; 3]> = (0..faces.len()).filter(|&f| apart[f].is_some()).map(|f| faces[f]).collect();
+    let set_apart: Vec<[u32; 3]> = (0..faces.len()).filter(|&f| is_apart[f]).map(|f| faces[f]).collect();
     let kept_seams: Vec<[u32; 2]> = seams
         .iter()
         .copied()
@@ -271,6 +302,7 @@ fn split_islands(vertex_count: usize, faces: &[[u32; 3]], seams: &[[u32; 2]]) ->
         }
     }
     parts.extend(apart.into_iter().flatten());
+    parts.extend(failed_around);
     parts.sort_by_key(Part::first_face);
     Ok((parts, groups))
 }
@@ -306,32 +338,20 @@ fn duplicate_groups(faces: &[[u32; 3]]) -> Vec<Vec<u32>> {
     groups
 }
 
-/// One face on its own: a duplicate, unwrapped as an island of one triangle
-/// (an exact isometry, or the map its pins force), or a face that cannot be
-/// unwrapped (`error`).
-#[allow(clippy::too_many_arguments)]
+/// A duplicate face on its own: an island of one triangle (an exact
+/// isometry, or the map its pins force).
 fn alone_unwrap(
     index: usize,
     face: u32,
     faces: &[[u32; 3]],
     duplicate_of: &[u32],
-    error: &Option<MeshError>,
     input_positions: &[[f64; 3]],
     pin_uv: &[Option<[f64; 2]>],
     options: &Options,
 ) -> (IslandReport, Vec<[[f64; 2]; 3]>) {
     let corners = faces[face as usize];
-    let (mut report, uv) = match error {
-        Some(e) => {
-            let mut report = IslandReport::new(vec![face]);
-            report.error = Some(e.clone());
-            (report, vec![[[0.0; 2]; 3]])
-        }
-        None => {
-            let island = Island { faces: vec![[0, 1, 2]], face_ids: vec![face], cut_vertex: corners.to_vec(), original_vertex: corners.to_vec() };
-            island_unwrap(index, &island, input_positions, pin_uv, options)
-        }
-    };
+    let island = Island { faces: vec![[0, 1, 2]], face_ids: vec![face], cut_vertex: corners.to_vec(), original_vertex: corners.to_vec() };
+    let (mut report, uv) = island_unwrap(index, &island, input_positions, pin_uv, options);
     report.duplicate_of = duplicate_of.to_vec();
     (report, uv)
 }

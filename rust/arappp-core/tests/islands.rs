@@ -546,13 +546,29 @@ fn invalid_pins_are_errors() {
 
 #[test]
 fn bad_global_input_is_an_error() {
-    let (mut p, mut f) = grid(3, 3);
+    let (p, mut f) = grid(3, 3);
     let o = Options::default();
     f.push([0, 1, 99]);
     assert!(matches!(unwrap(&p, &f, &[], &[], &o), Err(MeshError::IndexOutOfRange { index: 99, .. })));
-    f.pop();
-    p[4][2] = f64::NAN;
-    assert!(matches!(unwrap(&p, &f, &[], &[], &o), Err(MeshError::NonFiniteCoordinate { vertex: 4, .. })));
+}
+
+#[test]
+fn a_non_finite_vertex_costs_only_the_faces_around_it() {
+    let (mut p, f) = grid(6, 6);
+    let o = Options::default().with_no_flip(true);
+    // Vertex 9 = (2, 1): interior, six faces around it.
+    let around: Vec<usize> = (0..f.len()).filter(|&k| f[k].contains(&9)).collect();
+    assert_eq!(around.len(), 6);
+    let rest: Vec<[u32; 3]> = (0..f.len()).filter(|k| !around.contains(k)).map(|k| f[k]).collect();
+    let reference = unwrap(&p, &rest, &[], &[], &o).unwrap();
+    p[9][2] = f64::NAN;
+    let u = unwrap(&p, &f, &[], &[], &o).expect("a bad vertex is not a global error");
+    let failed: Vec<&arappp_core::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
+    assert_eq!(failed.len(), 1);
+    assert_eq!(failed[0].faces, around.iter().map(|&k| k as u32).collect::<Vec<_>>());
+    assert!(matches!(failed[0].error, Some(MeshError::NonFiniteCoordinate { vertex: 9, .. })));
+    assert_eq!(uv_without(&u, &around), reference.corner_uv);
+    assert!(around.iter().all(|&k| u.corner_uv[k] == [[0.0; 2]; 3]));
 }
 
 // ---------------------------------------------------------------- shared meshes
