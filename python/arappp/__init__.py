@@ -382,7 +382,8 @@ def unwrap(
     Faces on the same three vertices (either orientation) are each unwrapped
     as an island of one face and listed in ``result.duplicate_faces``; the rest
     of the mesh unwraps as if they were absent. A face that uses a vertex twice
-    is an island of its own that fails.
+    is an island of its own that fails, and so are the faces around a vertex
+    with a non-finite coordinate.
 
     Returns:
         An :class:`Unwrap` with ``uv`` (F, 3, 2), ``metrics`` (``None`` when no
