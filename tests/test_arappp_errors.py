@@ -72,14 +72,6 @@ class TestEveryMethod:
             "InconsistentOrientation",
         )
 
-    @pytest.mark.parametrize("rotate", [False, True], ids=["same", "rotated"])
-    def test_duplicate_face(self, fn, rotate):
-        if fn is arappp.unwrap:
-            pytest.skip("unwrap sets duplicates apart as islands of their own: TestLocalDefects")
-        v, f = small()
-        dup = f[4:5, [1, 2, 0]] if rotate else f[4:5]
-        raises_mesh_error(fn, v, np.vstack([f, dup]), "faces 4 and 18 are duplicates", "DuplicateFace")
-
     def test_repeated_vertex(self, fn):
         v, f = small()
         raises_mesh_error(fn, v, np.vstack([f, [[0, 0, 1]]]), "face 18 uses vertex 0 twice", "RepeatedVertexInFace")
@@ -265,6 +257,15 @@ class TestDistortion:
         f = np.vstack([f, [[0, 1, 30]]])
         raises_mesh_error(arappp.distortion, v, f, uv=np.zeros((19, 3, 2)), pattern="face 18 refers to vertex 30", kind="IndexOutOfRange")
         raises_mesh_error(arappp.distortion, v, f, uv=np.zeros((16, 2)), pattern="face 18 refers to vertex 30", kind="IndexOutOfRange")
+
+
+# The one-disk baselines refuse a duplicate by name; unwrap sets it apart (TestLocalDefects).
+@pytest.mark.parametrize("fn", [arappp.lscm, arappp.arap], ids=lambda fn: fn.__name__)
+@pytest.mark.parametrize("rotate", [False, True], ids=["same", "rotated"])
+def test_duplicate_face_in_a_baseline(fn, rotate):
+    v, f = small()
+    dup = f[4:5, [1, 2, 0]] if rotate else f[4:5]
+    raises_mesh_error(fn, v, np.vstack([f, dup]), "faces 4 and 18 are duplicates", "DuplicateFace")
 
 
 class TestLocalDefects:
