@@ -170,6 +170,14 @@ class Island:
     """3D length of that cut."""
     pins: int
     """Pins applied to the island (one per pinned vertex copy)."""
+    pin_flips: int
+    """Faces the island's pins force to flip (or to zero area). With ``no_flip`` a
+    pinned island is flip-free whenever its pins allow it; pins mirrored against
+    the surface do not, and the map then comes back with the pins held and this
+    many faces flipped or degenerate. 0 without pins or with ``no_flip=False``."""
+    duplicate_of: np.ndarray
+    """uint32 input face ids on the same three vertices as this island's one face,
+    when the island was set apart for being a duplicate (empty otherwise)."""
 
     @property
     def face_count(self) -> int:
@@ -191,8 +199,15 @@ class Unwrap:
 
     uv: np.ndarray
     """(F, 3, 2) float64: the UV of every face corner, faces in input order."""
-    metrics: Metrics
-    """Distortion over all islands that worked."""
+    metrics: Metrics | None
+    """Distortion over all islands that worked; ``None`` when none did (no figure
+    rather than zeros, which would read as a perfect map)."""
+    unwrapped_faces: int
+    """Faces of the islands that worked: the faces ``metrics`` measures."""
+    duplicate_faces: list[np.ndarray]
+    """Groups (uint32 arrays, increasing) of input faces on the same three vertices,
+    in either orientation. Every face of a group is unwrapped as an island of its
+    own, so the rest of the mesh comes out as if the group were not there."""
     history: list[IterationRecord]
     """Per-iteration record of the largest island."""
     islands: list[Island]
@@ -206,15 +221,25 @@ class Unwrap:
         return all(island.ok for island in self.islands)
 
     @property
+    def pin_flips(self) -> int:
+        """Faces flipped because pins allow no flip-free map, over all islands."""
+        return sum(island.pin_flips for island in self.islands)
+
+    @property
     def failed_islands(self) -> list[Island]:
         return [island for island in self.islands if not island.ok]
 
     def __repr__(self) -> str:
         m = self.metrics
+        figures = (
+            "metrics=None"
+            if m is None
+            else f"angle={m['angle']:.4g}, area={m['area']:.4g}, l2_stretch={m['l2_stretch']:.4g}, "
+            f"flipped={m['flipped']}"
+        )
         return (
-            f"Unwrap(faces={self.uv.shape[0]}, islands={len(self.islands)}, "
-            f"failed={len(self.failed_islands)}, angle={m['angle']:.4g}, area={m['area']:.4g}, "
-            f"l2_stretch={m['l2_stretch']:.4g}, flipped={m['flipped']}, total={self.timings['total']:.3g}s)"
+            f"Unwrap(faces={self.uv.shape[0]}, unwrapped={self.unwrapped_faces}, islands={len(self.islands)}, "
+            f"failed={len(self.failed_islands)}, {figures}, total={self.timings['total']:.3g}s)"
         )
 
 
@@ -298,12 +323,16 @@ def _result(native: dict) -> Unwrap:
             auto_seams=i["auto_seams"],
             auto_seam_length=i["auto_seam_length"],
             pins=i["pins"],
+            pin_flips=i["pin_flips"],
+            duplicate_of=i["duplicate_of"],
         )
         for i in native["islands"]
     ]
     return Unwrap(
         uv=native["uv"],
         metrics=native["metrics"],
+        unwrapped_faces=native["unwrapped_faces"],
+        duplicate_faces=native["duplicate_faces"],
         history=native["history"],
         islands=islands,
         timings=native["timings"],
@@ -383,7 +412,10 @@ def unwrap(
         faces: (F, 3) vertex ids, any integer dtype, counter-clockwise seen
             from outside. Read in place when C-contiguous uint32.
         seams: (S, 2) vertex-id pairs of edges to cut along.
-        pins: vertex id -> (u, v): UVs the result must keep.
+        pins: vertex id -> (u, v): UVs the result must keep, exactly. With
+            ``no_flip`` the map is flip-free whenever the pins allow it; pins
+            mirrored against the surface force flips, reported per island in
+            ``Island.pin_flips`` (the island is still unwrapped).
         weights: convex-combination weights of paper §3.1 / Table 1.
         fitting: family of the fitting matrix L (§4.2): ``"isometric"``
             (rotation), ``"conformal"`` (similarity) or ``"authalic"`` (det 1).
@@ -431,8 +463,15 @@ def unwrap(
             stay in one chart (pass the polygon each triangle comes from, so
             no polygon is split between two charts).
 
+    Faces on the same three vertices (either orientation) are each unwrapped
+    as an island of one face and listed in ``result.duplicate_faces``; the rest
+    of the mesh unwraps as if they were absent. A face that uses a vertex twice
+    is an island of its own that fails, and so are the faces around a vertex
+    with a non-finite coordinate.
+
     Returns:
-        An :class:`Unwrap` with ``uv`` (F, 3, 2), ``metrics``, ``history``,
+        An :class:`Unwrap` with ``uv`` (F, 3, 2), ``metrics`` (``None`` when no
+        island worked), ``unwrapped_faces``, ``duplicate_faces``, ``history``,
         ``islands`` and ``timings``.
 
     Raises:
@@ -517,6 +556,9 @@ def arap(
     Per-triangle flattening, cotan weights, rotations; the same stopping rule
     as :func:`unwrap`. The mesh must be one island of genus 0 with at least
     one boundary loop (no seams here). ``energy`` in ``history`` is W of §4.3.
+    Starts from LSCM when LSCM does not fold (as libigl and CGAL start ARAP),
+    else from Floater's map with the boundary on a circle; so a planar or
+    developable disk comes back rigid with the defaults.
     """
     v = _vertices(vertices)
     f = _indices(faces, "faces", 3)
@@ -632,12 +674,15 @@ def face_islands(
     selected: npt.ArrayLike | None = None,
     seam: npt.ArrayLike | None = None,
     edge_count: int | None = None,
-) -> list[np.ndarray]:
+    return_duplicates: bool = False,
+) -> list[np.ndarray] | tuple[list[np.ndarray], list[np.ndarray]]:
     """The selected faces of a polygon mesh, split into islands as Blender's Unwrap splits them.
 
     Two selected faces are in one island when they share an edge that is not a
     seam and that exactly two selected face corners use: the edge of the
-    selection and non-manifold edges split islands too.
+    selection and non-manifold edges split islands too. A selected face with
+    the same edges as another selected face (a duplicate, either orientation)
+    is an island of its own, as is its copy.
 
     Args:
         face_start: (F + 1,) corner offsets; face ``f`` owns corners
@@ -649,12 +694,15 @@ def face_islands(
         seam: (E,) bool per edge; ``None`` means no seams.
         edge_count: E; defaults to ``len(seam)``, else one more than the
             largest edge in ``corner_edge``.
+        return_duplicates: also return the groups of duplicate faces.
 
     Returns:
         One int64 array of face ids per island. Islands come in the order of
         their lowest face; each lists its faces in the order of a depth-first
         walk from that face (a face's neighbours are pushed in corner order, the
-        last pushed is visited first).
+        last pushed is visited first). With ``return_duplicates``, the pair
+        ``(islands, duplicates)``: ``duplicates`` holds one increasing int64
+        array of face ids per group of selected faces on the same edges.
 
     The walk runs in the core with the GIL released.
     """
@@ -668,6 +716,10 @@ def face_islands(
     _check_count("edge_count", edge_count)
     sel = _flags(selected, "selected", n_faces)
     sm = _flags(seam, "seam", int(edge_count))
-    faces, starts = _arappp.face_islands(fs, ce, int(edge_count), sel, sm)
+    faces, starts, dup, dup_starts = _arappp.face_islands(fs, ce, int(edge_count), sel, sm)
     faces = faces.astype(np.int64)
-    return [faces[a:b] for a, b in zip(starts[:-1].tolist(), starts[1:].tolist())]
+    islands = [faces[a:b] for a, b in zip(starts[:-1].tolist(), starts[1:].tolist())]
+    if not return_duplicates:
+        return islands
+    dup = dup.astype(np.int64)
+    return islands, [dup[a:b] for a, b in zip(dup_starts[:-1].tolist(), dup_starts[1:].tolist())]

@@ -57,7 +57,10 @@ fn main() {
             .iter()
             .map(|f| arappp_core::geometry::area_3d(mesh.positions[f[0] as usize], mesh.positions[f[1] as usize], mesh.positions[f[2] as usize]))
             .sum();
-        let m = charts.unwrap.metrics;
+        let Some(m) = charts.unwrap.metrics else {
+            eprintln!("{path}: no chart could be unwrapped");
+            continue;
+        };
         let max_l2 = charts.unwrap.islands.iter().filter_map(|r| r.metrics.map(|m| m.l2_stretch)).fold(0.0, f64::max);
         println!(
             "| {} | {} | {} | {} | {:.2} | {:.4} | {:.4} | {:.4} | {:.4} | {} | {:.2} |",

@@ -363,6 +363,7 @@ fn solve_charts(
     pins: &[Pin],
     options: &Options,
     uv: &mut [[[f64; 2]; 3]],
+    duplicates: &mut Vec<Vec<u32>>,
 ) -> Result<Vec<IslandReport>, MeshError> {
     let sub_faces: Vec<[u32; 3]> = active.iter().map(|&f| faces[f as usize]).collect();
     let mut used = vec![false; positions.len()];
@@ -388,6 +389,13 @@ fn solve_charts(
     }
     for (k, &f) in active.iter().enumerate() {
         uv[f as usize] = result.corner_uv[k];
+    }
+    for group in result.duplicate_faces {
+        let mut group: Vec<u32> = group.into_iter().map(|f| active[f as usize]).collect();
+        group.sort_unstable();
+        if !duplicates.contains(&group) {
+            duplicates.push(group);
+        }
     }
     Ok(reports)
 }
@@ -431,6 +439,9 @@ struct Search<'a> {
     uv: Vec<[[f64; 2]; 3]>,
     /// Final report per label, for charts that passed or can never pass.
     done: HashMap<u32, (IslandReport, bool)>,
+    /// Groups of input faces on the same three vertices, as the core's
+    /// unwrap set them apart (each face a chart of its own).
+    duplicates: Vec<Vec<u32>>,
     /// Pairs of charts (labels) whose merge was tried and missed the bound:
     /// the next round pairs each chart with its next-best neighbour instead.
     refused: HashSet<(u32, u32)>,
@@ -461,7 +472,7 @@ impl Search<'_> {
         let mut active: Vec<u32> = (0..self.faces.len() as u32).collect();
         while !active.is_empty() {
             let seams = border_seams(self.faces, &self.label, self.user_seams);
-            let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut self.uv)?;
+            let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut self.uv, &mut self.duplicates)?;
             self.add_timings(&reports);
             let mut next_active = Vec::new();
             let mut refold = Vec::new();
@@ -476,7 +487,7 @@ impl Search<'_> {
             if !refold.is_empty() {
                 refold.sort_unstable();
                 let seams = border_seams(self.faces, &self.label, self.user_seams);
-                let reports = solve_charts(self.positions, self.faces, &refold, &seams, self.pins, self.options, &mut self.uv)?;
+                let reports = solve_charts(self.positions, self.faces, &refold, &seams, self.pins, self.options, &mut self.uv, &mut self.duplicates)?;
                 self.add_timings(&reports);
                 for report in reports {
                     self.judge(report, &mut next_active);
@@ -584,7 +595,7 @@ impl Search<'_> {
         // Merges are tried with plain ARAP++ only: a merged chart that folds
         // is refused rather than paid for with the flip-free strategy.
         let plain = self.options.clone().with_no_flip(false);
-        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv)?;
+        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv, &mut Vec::new())?;
         self.add_timings(&reports);
         let mut merged = 0;
         for report in reports {
@@ -739,6 +750,7 @@ pub fn unwrap_charts(
         uv: vec![[[0.0; 2]; 3]; faces.len()],
         done: HashMap::new(),
         refused: HashSet::new(),
+        duplicates: Vec::new(),
         next_label: 0,
         timings: Timings::default(),
     };
@@ -779,16 +791,19 @@ pub fn unwrap_charts(
         }
     }
     let metrics = if ok.is_empty() {
-        crate::metrics::Metrics::default()
+        None
     } else {
         let ok_faces: Vec<[u32; 3]> = ok.iter().map(|&f| faces[f as usize]).collect();
         let ok_uv: Vec<[[f64; 2]; 3]> = ok.iter().map(|&f| uv[f as usize]).collect();
-        distortion(positions, &ok_faces, &ok_uv)?
+        Some(distortion(positions, &ok_faces, &ok_uv)?)
     };
     let failed = charts.iter().filter(|(_, passes)| !passes).count();
     let history = charts.iter().filter(|(r, _)| r.error.is_none()).max_by_key(|(r, _)| r.faces.len()).map(|(r, _)| r.history.clone()).unwrap_or_default();
     let mut timings = search.timings;
     timings.total = start.elapsed().as_secs_f64();
     let islands = charts.into_iter().map(|(r, _)| r).collect();
-    Ok(Charts { unwrap: Unwrap { corner_uv: uv, metrics, history, islands, timings }, face_chart, seams: added, seam_length, failed })
+    let mut duplicate_faces = search.duplicates;
+    duplicate_faces.sort_unstable();
+    let unwrap = Unwrap { corner_uv: uv, metrics, unwrapped_faces: ok.len(), duplicate_faces, history, islands, timings };
+    Ok(Charts { unwrap, face_chart, seams: added, seam_length, failed })
 }

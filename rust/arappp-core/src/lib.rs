@@ -39,6 +39,7 @@ pub mod noflip;
 pub mod polish;
 pub mod overlap;
 pub mod charts;
+pub mod pinstart;
 
 pub use error::MeshError;
 pub use metrics::{distortion, distortion_per_vertex, Metrics};

@@ -230,7 +230,16 @@ fn corner_uv_array<'py>(py: Python<'py>, uv: &[[[f64; 2]; 3]]) -> PyResult<Bound
 fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("uv", corner_uv_array(py, &u.corner_uv)?)?;
-    d.set_item("metrics", metrics_dict(py, &u.metrics)?)?;
+    match &u.metrics {
+        Some(m) => d.set_item("metrics", metrics_dict(py, m)?)?,
+        None => d.set_item("metrics", py.None())?,
+    }
+    d.set_item("unwrapped_faces", u.unwrapped_faces)?;
+    let groups = PyList::empty(py);
+    for group in &u.duplicate_faces {
+        groups.append(PyArray1::from_slice(py, group))?;
+    }
+    d.set_item("duplicate_faces", groups)?;
     d.set_item("history", history_list(py, &u.history)?)?;
     d.set_item("timings", timings_dict(py, &u.timings)?)?;
     let islands = PyList::empty(py);
@@ -259,6 +268,8 @@ fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, Py
         i.set_item("auto_seams", auto_seams.reshape([island.auto_seams.len(), 2])?)?;
         i.set_item("auto_seam_length", island.auto_seam_length)?;
         i.set_item("pins", island.pins)?;
+        i.set_item("pin_flips", island.pin_flips)?;
+        i.set_item("duplicate_of", PyArray1::from_slice(py, &island.duplicate_of))?;
         islands.append(i)?;
     }
     d.set_item("islands", islands)?;
@@ -447,6 +458,8 @@ fn disk_dict<'py>(
     let d = PyDict::new(py);
     d.set_item("uv", corner_uv_array(py, &corner)?)?;
     d.set_item("metrics", metrics_dict(py, metrics)?)?;
+    d.set_item("unwrapped_faces", faces.len())?;
+    d.set_item("duplicate_faces", PyList::empty(py))?;
     d.set_item("history", history_list(py, history)?)?;
     d.set_item("timings", timings_dict(py, timings)?)?;
     let island = PyDict::new(py);
@@ -461,6 +474,8 @@ fn disk_dict<'py>(
     island.set_item("auto_seams", numpy::PyArray2::<u32>::zeros(py, [0, 2], false))?;
     island.set_item("auto_seam_length", 0.0)?;
     island.set_item("pins", 0)?;
+    island.set_item("pin_flips", 0)?;
+    island.set_item("duplicate_of", PyArray1::<u32>::zeros(py, [0], false))?;
     d.set_item("islands", PyList::new(py, [island])?)?;
     Ok(d)
 }
@@ -642,8 +657,9 @@ fn flags<'a>(array: &'a Option<PyReadonlyArray1<'_, bool>>, name: &str) -> PyRes
     }
 }
 
-/// (faces, island_start) of [`core::face_islands::FaceIslands`], as uint32 arrays.
-type IslandArrays<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
+/// (faces, island_start, duplicate faces, duplicate group starts) of
+/// [`core::face_islands::FaceIslands`], as uint32 arrays.
+type IslandArrays<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
 
 /// Native entry point behind `arappp.face_islands`: the selected faces of a
 /// polygon mesh split into islands.
@@ -666,7 +682,17 @@ fn face_islands<'py>(
         let corner_edge = corner_edge.to_u32("corner_edge")?;
         Ok(core::face_islands::face_islands(&face_start, &corner_edge, edge_count, selected, seam)?)
     })?;
-    Ok((PyArray1::from_vec(py, islands.faces), PyArray1::from_vec(py, islands.island_start)))
+    let mut group_start = vec![0u32];
+    for g in &islands.duplicates {
+        group_start.push(group_start[group_start.len() - 1] + g.len() as u32);
+    }
+    let grouped: Vec<u32> = islands.duplicates.concat();
+    Ok((
+        PyArray1::from_vec(py, islands.faces),
+        PyArray1::from_vec(py, islands.island_start),
+        PyArray1::from_vec(py, grouped),
+        PyArray1::from_vec(py, group_start),
+    ))
 }
 
 /// Raises the same way a panic inside the core would; lets the test suite
