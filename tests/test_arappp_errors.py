@@ -158,7 +158,9 @@ class TestUnwrapIslands:
         vg, fg = grid(5, 5)
         result = arappp.unwrap(np.vstack([vg, vs + [3, 0, 0]]), np.vstack([fg, fs + len(vg)]), on_island_error="keep")
         assert result.unwrapped_faces == len(fg)
-        assert result.metrics == arappp.distortion(vg, fg, result.uv[: len(fg)])
+        measured = dict(arappp.distortion(vg, fg, result.uv[: len(fg)]))
+        assert (measured.pop("uv_islands"), measured.pop("overlapping_islands")) == (1, 0)
+        assert result.metrics == measured
 
     def test_seam_that_is_not_an_edge(self):
         v, f = small()
