@@ -597,7 +597,7 @@ def unwrap_island(arappp, island, mesh, options):
     island.lo, island.hi = _bounds(uv)
     island.tri_corners = tri_corners
     island.metrics = dict(getattr(result, "metrics", None) or {})
-    island.overlaps = sum(o.crossings for o in arappp.overlaps(T, result.uv).overlapping)
+    island.overlaps = sum(getattr(isl, "overlaps", 0) for isl in result.islands)
     charts = getattr(result, "charts", None)
     if charts is not None:
         island.charts = len(result.islands)

@@ -171,3 +171,19 @@ def test_seams_are_the_edges_where_uvs_disagree():
     assert seams.shape == (6, 2)
     assert np.allclose(v[seams][:, :, 0], 0.5)
     assert arappp.overlaps(f, v[f][:, :, :2]).seams.shape == (0, 2)
+
+
+@pytest.mark.parametrize("name", ["cow.obj", "homer.obj", "cheburashka.obj"])
+def test_unwrap_says_which_islands_overlap(shared_mesh, name):
+    v, f = shared_mesh(f"real/{name}")
+    r = arappp.unwrap(v, f, auto_cut=True)
+    _, want = _reference(f, r.uv)
+    assert sum(i.overlaps for i in r.islands) == sum(want.values())
+    assert [i.overlaps > 0 for i in r.islands] == [bool(want)] * len(r.islands)
+    assert r.overlapping_islands == [i for i in r.islands if i.overlaps]
+
+
+def test_unwrap_of_a_disk_reports_no_overlap():
+    v, f = height_field(12, 12)
+    r = arappp.unwrap(v, f)
+    assert [i.overlaps for i in r.islands] == [0] and r.overlapping_islands == []

@@ -178,6 +178,10 @@ class Island:
     duplicate_of: np.ndarray
     """uint32 input face ids on the same three vertices as this island's one face,
     when the island was set apart for being a duplicate (empty otherwise)."""
+    overlaps: int = 0
+    """Pairs of the island's UV boundary edges that cross: > 0 means two places
+    of the surface get the same texels (no flip count shows it). Cut the island
+    there, or use ``auto_seams``, whose charts never overlap."""
 
     @property
     def face_count(self) -> int:
@@ -228,6 +232,11 @@ class Unwrap:
     @property
     def failed_islands(self) -> list[Island]:
         return [island for island in self.islands if not island.ok]
+
+    @property
+    def overlapping_islands(self) -> list[Island]:
+        """Islands whose UV boundary crosses itself (see :attr:`Island.overlaps`)."""
+        return [island for island in self.islands if island.overlaps]
 
     def __repr__(self) -> str:
         m = self.metrics
@@ -309,7 +318,24 @@ def _metrics(d: dict) -> Metrics:
     return d  # type: ignore[return-value]  # the native dicts have exactly these keys
 
 
-def _result(native: dict) -> Unwrap:
+def _island_crossings(faces: np.ndarray, native: dict) -> list[int]:
+    """Boundary crossings of every island of a native result, from one overlap search over the map."""
+    face_island, _, found, _ = _arappp.overlaps(
+        int(faces.max()) + 1 if faces.size else 0, faces, np.ascontiguousarray(native["uv"], dtype=np.float64)
+    )
+    crossings = {}
+    for uv_island, count, _ in found:
+        crossings[uv_island] = count
+    if not crossings:
+        return [0] * len(native["islands"])
+    return [
+        sum(crossings.get(int(k), 0) for k in np.unique(face_island[i["faces"]])) if i["error"] is None else 0
+        for i in native["islands"]
+    ]
+
+
+def _result(native: dict, faces: np.ndarray | None = None) -> Unwrap:
+    crossings = _island_crossings(faces, native) if faces is not None else [0] * len(native["islands"])
     islands = [
         Island(
             faces=i["faces"],
@@ -325,8 +351,9 @@ def _result(native: dict) -> Unwrap:
             pins=i["pins"],
             pin_flips=i["pin_flips"],
             duplicate_of=i["duplicate_of"],
+            overlaps=n,
         )
-        for i in native["islands"]
+        for i, n in zip(native["islands"], crossings)
     ]
     return Unwrap(
         uv=native["uv"],
@@ -503,7 +530,7 @@ def unwrap(
     )
     if not auto_seams:
         native = _arappp.unwrap(v, f, s, pin_ids, pin_uv, auto_cut=bool(auto_cut), **common)
-        return _check_island_errors(_result(native), on_island_error)
+        return _check_island_errors(_result(native, f), on_island_error)
     native = _arappp.unwrap_charts(
         v,
         f,
@@ -521,7 +548,7 @@ def unwrap(
         seam_length=float(native["seam_length"]),
         over_bound=int(native["charts_over_bound"]),
     )
-    return _check_island_errors(dataclasses.replace(_result(native), charts=charts), on_island_error)
+    return _check_island_errors(dataclasses.replace(_result(native, f), charts=charts), on_island_error)
 
 
 def lscm(
