@@ -1,12 +1,18 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Speed and memory of ARAP++ against Blender's unwraps and xatlas on one growing height field.
+"""Speed and memory of ARAP++ against Blender's unwraps and xatlas on one growing height field, and
+speed on every shared mesh (../shared/meshes and ../shared/meshes/real) against Blender's unwraps.
 
     .venv/bin/python blender_scripts/bench.py [--sizes 10000 30000 ...] [--limit 120] [--out out/bench]
+                                              [--tables heightfield real] [--meshes cow homer ...]
 
 One single-island height field (compare_lib.heightfield, three bumps) at each size. Every (method, size)
 runs in its own worker process, so each peak memory is its own: the worker resets the kernel's peak-RSS
 mark (/proc/self/clear_refs) just before the call and reads VmHWM just after it. A method is skipped at a
 size where its time, extrapolated from the previous sizes, would exceed --limit seconds.
+The second table (``real``) runs one worker process per shared mesh; in it, ``arappp.unwrap`` with its
+defaults (closed meshes with ``auto_cut=True``, or their seam file), then Blender's ANGLE_BASED, CONFORMAL
+and MINIMUM_STRETCH on the same cut (the automatic cut's edges marked as seams), one run each, so every
+ratio compares times measured in the same process. The per-stage seconds are ``result.timings``.
 Writes bench.md, bench.json and bench.png (log-log) to --out. Benchmarks only: nothing here asserts a time.
 """
 
@@ -78,6 +84,113 @@ def worker(method, faces):
                                      flipped=m["flipped"], **extra)), flush=True)
 
 
+# Per-stage seconds of arappp.unwrap (result.timings, summed over islands), in table order.
+STAGES = (("set-up", "setup"), ("start map", "start_map"), ("ARAP++ iterations", None),
+          ("θ search", "theta_search"), ("guarded", "guarded"), ("polish", "polish"),
+          ("stretch polish", "stretch_polish"))
+
+
+def real_meshes():
+    import compare_lib as cl
+    out = []
+    for folder in (cl.SHARED_MESHES, cl.SHARED_MESHES / "real"):
+        if folder.is_dir():
+            out += [(("real/" if folder.name == "real" else "") + m.name, m) for m in cl.shared_meshes(folder)]
+    return out
+
+
+def real_worker(name):
+    import compare_lib as cl
+    mesh = dict(real_meshes())[name]
+    V, F = mesh.V, mesh.F
+    import bpy  # noqa: F401
+    import arappp
+    cl.clear_scene()
+    closed = mesh.boundary_loops == 0 and mesh.seams is None
+    t = time.perf_counter()
+    r = arappp.unwrap(V, F, seams=mesh.seams, auto_cut=closed)
+    sec = time.perf_counter() - t
+    seams = mesh.seams
+    if closed:
+        seams = np.concatenate([isl.auto_seams for isl in r.islands]).astype(np.int64)
+    m = cl.measure(V, F, r.uv)
+    tm = r.timings
+    stages = {label: (tm["local"] + tm["solve"] if key is None else tm[key]) for label, key in STAGES}
+    row = dict(mesh=name, faces=int(len(F)), cut="auto_cut" if closed else ("seams" if seams is not None else "-"),
+               arappp=dict(seconds=sec, area=m["area"], angle=m["angle"], l2=r.metrics["l2_stretch"],
+                           flipped=m["flipped"], stages=stages,
+                           failed=sum(1 for i in r.islands if i.error is not None)))
+    ob = cl.bpy_object(name.replace("/", "_"), V, F, seams)
+    for method in cl.BLENDER_METHODS:
+        uv, bsec = cl.blender_unwrap(ob, F, method)
+        bm = cl.measure(V, F, uv)
+        row[method] = dict(seconds=bsec, area=bm["area"], flipped=bm["flipped"])
+    print("REAL:" + json.dumps(row), flush=True)
+
+
+def run_real(names, timeout):
+    rows = []
+    for name in names:
+        try:
+            proc = subprocess.run([sys.executable, __file__, "--real-worker", name], capture_output=True, text=True,
+                                  timeout=timeout)
+        except subprocess.TimeoutExpired:
+            rows.append(dict(mesh=name, error="timed out after {:.0f} s".format(timeout)))
+            continue
+        lines = [l for l in proc.stdout.splitlines() if l.startswith("REAL:")]
+        if proc.returncode != 0 or not lines:
+            tail = (proc.stderr or proc.stdout).strip().splitlines()[-3:]
+            rows.append(dict(mesh=name, error="worker failed: " + " / ".join(tail)))
+        else:
+            rows.append(json.loads(lines[-1][len("REAL:"):]))
+        r = rows[-1]
+        if "error" in r:
+            print("  {:<24} {}".format(name, r["error"]), flush=True)
+        else:
+            a = r["arappp"]
+            print("  {:<24} {:>6} faces: ARAP++ {:.3f} s (area {:.4f}, {} flipped), ANGLE_BASED {:.3f} s, "
+                  "MINIMUM_STRETCH {:.3f} s".format(name, r["faces"], a["seconds"], a["area"], a["flipped"],
+                                                   r["ANGLE_BASED"]["seconds"], r["MINIMUM_STRETCH"]["seconds"]),
+                  flush=True)
+    return rows
+
+
+def real_report(rows):
+    """The second table: per-stage seconds and ratios to Blender's unwraps, one process per mesh."""
+    import compare_lib as cl
+    lines = ["## Shared meshes: `arappp.unwrap` against Blender's unwraps on the same cut", "",
+             "One worker process per mesh, one run of each method in it: `arappp.unwrap` with its defaults "
+             "(closed meshes with `auto_cut=True`, or their seam file), then Blender's unwraps on the same cut "
+             "(the automatic cut's edges marked as seams). Stage columns are `result.timings` (seconds, summed "
+             "over islands); set-up includes the start map and the first factorization, which runs beside it. "
+             "Ratios are ARAP++'s seconds over each Blender method's, measured in the same process; the goals "
+             "are ≤ 1 against ANGLE_BASED and ≤ 0.3 against MINIMUM_STRETCH.", ""]
+    head = (["mesh", "faces", "cut", "ARAP++ s"] + [label for label, _ in STAGES]
+            + ["÷ " + m for m in cl.BLENDER_METHODS] + ["area (MS area)", "flipped", "goals"])
+    lines += ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
+    misses = []
+    for r in rows:
+        if "error" in r:
+            lines.append("| {} | {} |".format(r["mesh"], r["error"]))
+            misses.append(r["mesh"])
+            continue
+        a = r["arappp"]
+        ratios = {m: a["seconds"] / max(r[m]["seconds"], 1e-9) for m in cl.BLENDER_METHODS}
+        ok = ratios["ANGLE_BASED"] <= 1.0 and ratios["MINIMUM_STRETCH"] <= 0.3 and a["flipped"] == 0
+        if not ok:
+            misses.append(r["mesh"])
+        cells = ([r["mesh"], str(r["faces"]), r["cut"], "{:.3f}".format(a["seconds"])]
+                 + ["{:.3f}".format(a["stages"][label]) for label, _ in STAGES]
+                 + ["{:.2f} ({:.3f} s)".format(ratios[m], r[m]["seconds"]) for m in cl.BLENDER_METHODS]
+                 + ["{:.4f} ({:.4f})".format(a["area"], r["MINIMUM_STRETCH"]["area"]),
+                    str(a["flipped"]) + (" ({} islands failed)".format(a["failed"]) if a["failed"] else ""),
+                    "met" if ok else "missed"])
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "Goals met on {} of {} meshes{}.".format(
+        len(rows) - len(misses), len(rows), "; missed on " + ", ".join(misses) if misses else "")]
+    return lines
+
+
 def run_worker(method, faces, timeout):
     t0 = time.perf_counter()
     try:
@@ -121,9 +234,15 @@ def main(argv=None):
     ap.add_argument("--methods", nargs="*", default=list(METHODS))
     ap.add_argument("--limit", type=float, default=120.0, help="skip a method predicted to take longer (s)")
     ap.add_argument("--out", default=str(HERE.parent / "out" / "bench"))
+    ap.add_argument("--tables", nargs="*", default=["heightfield", "real"], choices=["heightfield", "real"])
+    ap.add_argument("--meshes", nargs="*", help="shared meshes of the second table, by name prefix")
+    ap.add_argument("--real-worker", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
         worker(args.worker[0], int(args.worker[1]))
+        return 0
+    if args.real_worker:
+        real_worker(args.real_worker)
         return 0
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -132,7 +251,7 @@ def main(argv=None):
     results = []
     history = {m: [] for m in args.methods}
     skipped = []
-    for faces in args.sizes:
+    for faces in (args.sizes if "heightfield" in args.tables else []):
         for method in args.methods:
             est = predict(history[method], faces)
             if est > args.limit:
@@ -154,12 +273,17 @@ def main(argv=None):
                                                   r["area"], r["flipped"]), flush=True)
             out.mkdir(parents=True, exist_ok=True)  # out/ is shared; it may have been cleaned meanwhile
             (out / "bench.json").write_text(json.dumps(results, indent=1))
+    real = []
+    if "real" in args.tables:
+        names = [n for n, _ in real_meshes() if not args.meshes or any(n.startswith(p) for p in args.meshes)]
+        print("bench: {} shared meshes against Blender's unwraps".format(len(names)), flush=True)
+        real = run_real(names, timeout=20 * args.limit)
     out.mkdir(parents=True, exist_ok=True)
-    report(results, args, out, load)
+    report(results, args, out, load, real)
     return 0
 
 
-def report(results, args, out, load):
+def report(results, args, out, load, real=()):
     import numpy as np
     from arappp import LARGE_ISLAND_FACES
     sizes = args.sizes
@@ -239,9 +363,13 @@ def report(results, args, out, load):
                   + "; ".join("{} at {} faces (≈{:.0f} s)".format(r["method"], r["faces"], r["skipped"])
                               for r in skipped) + "."]
     lines += ["", "![log-log](bench.png)", ""]
+    if real:
+        lines += real_report(real) + [""]
     text = "\n".join(lines)
     (out / "bench.md").write_text(text)
     (out / "bench.json").write_text(json.dumps(results, indent=1))
+    if real:
+        (out / "bench_real.json").write_text(json.dumps(list(real), indent=1))
     print()
     print(text)
     import matplotlib

@@ -83,6 +83,14 @@ class Timings(TypedDict):
     factorization: float
     local: float
     solve: float
+    start_map: float
+    """The start map (Floater's map and/or LSCM), part of ``setup``."""
+    theta_search: float
+    """No-flip stages, 0 when they did not run: the §4.6 θ search, the guarded
+    iterations, the symmetric-Dirichlet polish, the L²-stretch and blended polishes."""
+    guarded: float
+    polish: float
+    stretch_polish: float
     total: float
 
 

@@ -77,7 +77,7 @@ fn main() {
             (a, b) => println!("| {name} | {} | {:?} | {:?} |", faces.len(), a.err(), b.err()),
         }
         if loops == 1 {
-            explored.push((name, no_flip(pos, faces, &[], &options, &NoFlipOptions { explore: true, ..Default::default() })));
+            explored.push((name, no_flip(pos, faces, &[], &options, &NoFlipOptions { explore: true, thetas: arappp_core::noflip::THETAS.to_vec(), guarded: true, ..Default::default() })));
         }
     }
     println!();

@@ -21,8 +21,8 @@ fn main() {
         paths.extend(ps);
     }
     let product = Options::default().with_global_system(GlobalSystem::Auto).with_initial_map(InitialMap::Auto).with_no_flip(true);
-    println!("| mesh | faces | cut | s | setup | iterations | no-flip stages | area | angle | L2 | flipped |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| mesh | faces | cut | s | setup | start map | iterations | θ search | guarded | polish | stretch polish | area | angle | L2 | flipped |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for p in paths {
         let name = p.strip_prefix(&dir).unwrap().display().to_string();
         if !only.is_empty() && !only.iter().any(|o| name.starts_with(o.as_str())) {
@@ -51,12 +51,16 @@ fn main() {
                     eprintln!("{name}: {i}");
                 }
                 println!(
-                    "| {name} | {} | {} | {s:.3} | {:.3} | {:.3} | {} | {:.4} | {:.4} | {:.4} | {}{} |",
+                    "| {name} | {} | {} | {s:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {:.4} | {}{} |",
                     m.faces.len(),
                     if closed { "auto" } else { "-" },
                     tm.setup,
+                    tm.start_map,
                     tm.local + tm.solve,
-                    "-",
+                    tm.theta_search,
+                    tm.guarded,
+                    tm.polish,
+                    tm.stretch_polish,
                     u.metrics.area,
                     u.metrics.angle,
                     u.metrics.l2_stretch,

@@ -124,3 +124,41 @@ impl Factorization {
         }
     }
 }
+
+/// Sparse Cholesky of a sequence of matrices with one sparsity pattern (the
+/// polish's Hessians): the symbolic analysis (ordering, elimination tree,
+/// supernodes) and both workspaces are made once, and every
+/// [`PatternCholesky::refactor`] only recomputes the numeric factor.
+pub struct PatternCholesky {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+    factor_scratch: MemBuffer,
+    solve_scratch: MemBuffer,
+    n: usize,
+}
+
+impl PatternCholesky {
+    /// Symbolic analysis of the lower triangle of `pattern` (n×n).
+    pub fn new(pattern: faer::sparse::SymbolicSparseColMatRef<'_, usize>) -> Result<PatternCholesky, MeshError> {
+        let err = |e: &dyn std::fmt::Debug| MeshError::Factorization(format!("Cholesky: {e:?}"));
+        let symbolic = factorize_symbolic_cholesky(pattern, Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| err(&e))?;
+        let values = vec![0.0; symbolic.len_val()];
+        let factor_scratch = buffer(symbolic.factorize_numeric_llt_scratch::<f64>(PAR, Default::default()))?;
+        let solve_scratch = buffer(symbolic.solve_in_place_scratch::<f64>(1, PAR))?;
+        Ok(PatternCholesky { n: pattern.nrows(), symbolic, values, factor_scratch, solve_scratch })
+    }
+
+    /// Numeric factorization of `a`, which must have the pattern given to [`PatternCholesky::new`].
+    pub fn refactor(&mut self, a: faer::sparse::SparseColMatRef<'_, usize, f64>) -> Result<(), MeshError> {
+        self.symbolic
+            .factorize_numeric_llt(&mut self.values, a, Side::Lower, LltRegularization::default(), PAR, MemStack::new(&mut self.factor_scratch), Default::default())
+            .map(|_| ())
+            .map_err(|e| MeshError::Factorization(format!("Cholesky: {e:?}")))
+    }
+
+    /// Solves A·x = b in place for one column.
+    pub fn solve_in_place(&mut self, rhs: MatMut<'_, f64>) {
+        assert_eq!((rhs.nrows(), rhs.ncols()), (self.n, 1), "right-hand side has the wrong shape");
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(Conj::No, rhs, PAR, MemStack::new(&mut self.solve_scratch));
+    }
+}

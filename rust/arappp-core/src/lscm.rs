@@ -254,6 +254,7 @@ impl Lscm {
                 local: 0.0,
                 solve,
                 total: self.setup_seconds + self.factor_seconds + solve,
+                ..Timings::default()
             },
         })
     }

@@ -177,9 +177,13 @@ pub enum Stage {
 /// Parts of [`no_flip`] to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NoFlipOptions {
-    /// θ values of the §4.6 search; empty skips it.
+    /// θ values of the §4.6 search; empty (the default) skips it. Measured
+    /// on every shared mesh, no θ map ever won, and starting the polish from
+    /// the initial map instead of the best θ map changed the result's area
+    /// distortion by under 0.1 % (docs/DESIGN.md, "Speed of the no-flip path").
     pub thetas: Vec<f64>,
-    /// Run the guarded ARAP++ iterations.
+    /// Run the guarded ARAP++ iterations; off by default, since they never
+    /// won either (their L² stretch stays far above [`L2_TARGET`]).
     pub guarded: bool,
     pub polish: PolishOptions,
     /// Iterations of the L²-stretch polish; it converges slowly and most of
@@ -193,7 +197,16 @@ pub struct NoFlipOptions {
 
 impl Default for NoFlipOptions {
     fn default() -> Self {
-        NoFlipOptions { thetas: THETAS.to_vec(), guarded: true, polish: PolishOptions::default(), stretch_iterations: 30, explore: false }
+        NoFlipOptions {
+            thetas: Vec::new(),
+            guarded: false,
+            // The polishes stop once an iteration gains under 0.01 % of E: the
+            // last iterations to 1e-6 moved area distortion by at most 1 %
+            // (spot.obj) and cost a third of the symmetric-Dirichlet polish.
+            polish: PolishOptions { tolerance: 1e-4, ..PolishOptions::default() },
+            stretch_iterations: 30,
+            explore: false,
+        }
     }
 }
 
@@ -321,12 +334,14 @@ fn polished(
 /// unchanged. Flip-free with a higher L², only the polish is tried, and kept
 /// only if it lowers L² without raising the area distortion. Otherwise:
 ///
-/// 1. §4.6's remedy: one Eq. (7) step from the initial map for every θ of
-///    [`NoFlipOptions::thetas`] (one back-substitution each; the
-///    factorization is shared), keeping the flip-free ones;
-/// 2. ARAP++ iterations from the best of those (or the initial map), each
-///    step capped by [`max_injective_step`] (Smith & Schaefer 2015), until
-///    they stall (α < [`STALL_STEP`] [`STALL_COUNT`] times);
+/// 1. only if [`NoFlipOptions::thetas`] asks (not by default): §4.6's
+///    remedy, one Eq. (7) step from the initial map for every θ (one
+///    back-substitution each; the factorization is shared), keeping the
+///    flip-free ones;
+/// 2. only if [`NoFlipOptions::guarded`] asks (not by default): ARAP++
+///    iterations from the best of those (or the initial map), each step
+///    capped by [`max_injective_step`] (Smith & Schaefer 2015), until they
+///    stall (α < [`STALL_STEP`] [`STALL_COUNT`] times);
 /// 3. the symmetric-Dirichlet polish ([`crate::polish`]) from the best
 ///    candidate;
 /// 4. the L²-stretch polish ([`PolishEnergy::Stretch`]) from the
@@ -353,6 +368,8 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
     let mut solver = Solver::with_topology(positions, faces, topology, pins, &plain_options)?;
     let plain = solver.solve()?;
     let plain_metrics = plain.metrics;
+    // Plain ARAP++'s phases, then every no-flip stage that ran.
+    let mut times = plain.timings;
     let plain_valid = valid(&plain_metrics) && signed_area_min(faces, &plain.uv) > 0.0;
     let mut report = NoFlip {
         stage: Stage::Plain,
@@ -386,14 +403,18 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
             let t = Instant::now();
             let run = solver.iterate(&init, 1, Some(theta), None)?;
             report.theta_search.push((theta, run.metrics));
-            pool.consider(Stage::StretchTheta(theta), run, t.elapsed().as_secs_f64(), &mut report);
+            let seconds = t.elapsed().as_secs_f64();
+            times.theta_search += seconds;
+            pool.consider(Stage::StretchTheta(theta), run, seconds, &mut report);
         }
         // 2. Guarded ARAP++ iterations from the best θ map, else the initial map.
         if parts.guarded {
             let start = pool.best.as_ref().filter(|(s, _)| *s != Stage::Plain).map(|(_, b)| b.uv.clone()).unwrap_or_else(|| init.clone());
             let t = Instant::now();
             let (run, _stalled) = guarded_iterations(&mut solver, faces, &start, options.max_iterations.max(1), &mut report.guard_steps)?;
-            pool.consider(Stage::Guarded, run, t.elapsed().as_secs_f64(), &mut report);
+            let seconds = t.elapsed().as_secs_f64();
+            times.guarded += seconds;
+            pool.consider(Stage::Guarded, run, seconds, &mut report);
         }
     }
     // 3. The polish, from the best candidate so far (plain ARAP++ itself when
@@ -411,7 +432,9 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
             let uv = run.uv.clone();
             let polish_l2 = run.metrics.l2_stretch;
             let sd_run = run.clone();
-            pool.consider(Stage::Polish, run, t.elapsed().as_secs_f64(), &mut report);
+            let seconds = t.elapsed().as_secs_f64();
+            times.polish += seconds;
+            pool.consider(Stage::Polish, run, seconds, &mut report);
             // 4. Minimise L² stretch itself from the symmetric-Dirichlet optimum:
             // measured, it lowered both L² and area distortion on the meshes that
             // fold (mushroom.off 1.19 / 0.44 → 1.15 / 0.28), and it is the only
@@ -420,7 +443,9 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
                 let t = Instant::now();
                 let stretch = PolishOptions { energy: PolishEnergy::Stretch, max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
                 if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &stretch)? {
-                    pool.consider(Stage::StretchPolish, run, t.elapsed().as_secs_f64(), &mut report);
+                    let seconds = t.elapsed().as_secs_f64();
+                    times.stretch_polish += seconds;
+                    pool.consider(Stage::StretchPolish, run, seconds, &mut report);
                 }
             }
             // 5. Neither optimum meets both the L² target and the area cap (plain
@@ -433,7 +458,9 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
                 let t = Instant::now();
                 let options = PolishOptions { energy: PolishEnergy::Blend(blend), max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
                 if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &options)? {
-                    pool.consider(Stage::BlendPolish(blend), run, t.elapsed().as_secs_f64(), &mut report);
+                    let seconds = t.elapsed().as_secs_f64();
+                    times.stretch_polish += seconds;
+                    pool.consider(Stage::BlendPolish(blend), run, seconds, &mut report);
                 }
             }
             if parts.explore {
@@ -466,7 +493,8 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
         });
     };
     report.seconds = clock.elapsed().as_secs_f64();
-    result.timings.total = report.seconds;
+    times.total = report.seconds;
+    result.timings = times;
     report.stage = stage;
     report.result = result;
     Ok(report)

@@ -24,10 +24,9 @@
 use crate::error::MeshError;
 use crate::geometry::{corner_lengths, mollify, triangle_area};
 use crate::noflip::{lerp_map, max_injective_step, signed_area2};
-use faer::prelude::*;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use crate::factor::PatternCholesky;
 use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
-use faer::{Mat, Side};
+use faer::Mat;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -204,6 +203,7 @@ fn energy(rest: &Rest, faces: &[[u32; 3]], uv: &[[f64; 2]], k: Psi) -> f64 {
 
 /// Eigen-decomposition of a symmetric 4×4 matrix by cyclic Jacobi rotations:
 /// returns (eigenvalues, eigenvectors as columns of `v`).
+#[cfg(test)]
 fn eigen_sym4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
     let mut v = [[0.0; 4]; 4];
     for (i, row) in v.iter_mut().enumerate() {
@@ -246,7 +246,10 @@ fn eigen_sym4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
     ([a[0][0], a[1][1], a[2][2], a[3][3]], v)
 }
 
-/// Gradient and PSD-projected Hessian of ψ with respect to vec(J).
+/// Gradient and PSD-projected Hessian of ψ with respect to vec(J), by cyclic
+/// Jacobi on the full 4×4 Hessian: the reference [`psi_projected_hessian`]
+/// is checked against.
+#[cfg(test)]
 fn psi_derivatives(j: &[f64; 4], kk: Psi) -> ([f64; 4], [[f64; 4]; 4]) {
     let det = j[0] * j[3] - j[1] * j[2];
     let fro = j.iter().map(|x| x * x).sum::<f64>();
@@ -278,6 +281,69 @@ fn psi_derivatives(j: &[f64; 4], kk: Psi) -> ([f64; 4], [[f64; 4]; 4]) {
         }
     }
     (g, p)
+}
+
+/// PSD-projected Hessian of ψ with respect to vec(J) (row-major), det J > 0,
+/// from the closed-form eigensystem of an isotropic 2D energy (Smith, de
+/// Goes and Kim 2019, §4): with J = U diag(σ1, σ2) Vᵀ, the twist
+/// U[[0,−1],[1,0]]Vᵀ/√2 has eigenvalue (ψ₁ + ψ₂)/(σ1 + σ2), the flip
+/// U[[0,1],[1,0]]Vᵀ/√2 has (ψ₁ − ψ₂)/(σ1 − σ2), and the two scalings
+/// U diag(x, y) Vᵀ are the eigenvectors (x, y) of the 2×2 Hessian in σ.
+/// Measured, the iterative 4×4 Jacobi decomposition this replaces was half
+/// of the polish's time per iteration.
+fn psi_projected_hessian(j: &[f64; 4], kk: Psi) -> [[f64; 4]; 4] {
+    let (phi, s1, s2, theta) = svd2(j);
+    let p = s1 * s2;
+    let p3 = p * p * p;
+    // ψ(σ) = a(σ1² + σ2²) + σ1⁻² + σ2⁻² + b·σ1σ2; the differences divide out exactly.
+    let twist = 2.0 * kk.a + kk.b - 2.0 * (s1 * s1 - p + s2 * s2) / p3;
+    let flip = 2.0 * kk.a - kk.b + 2.0 * (s1 * s1 + p + s2 * s2) / p3;
+    let (h11, h22, h12) = (2.0 * kk.a + 6.0 / s1.powi(4), 2.0 * kk.a + 6.0 / s2.powi(4), kk.b);
+    // Eigen-decomposition of [[h11, h12], [h12, h22]].
+    let mean = 0.5 * (h11 + h22);
+    let rad = (0.25 * (h11 - h22) * (h11 - h22) + h12 * h12).sqrt();
+    let (l1, l2) = (mean + rad, mean - rad);
+    // Unit eigenvector of l1: angle ω with tan 2ω = 2h12/(h11 − h22).
+    let omega = 0.5 * (2.0 * h12).atan2(h11 - h22);
+    let (co, so) = (omega.cos(), omega.sin());
+    let (cu, su) = (phi.cos(), phi.sin());
+    let (cv, sv) = (theta.cos(), theta.sin());
+    let u = [[cu, -su], [su, cu]];
+    let vt = [[cv, -sv], [sv, cv]];
+    // vec(U A Vᵀ), row-major.
+    let mode = |a: [[f64; 2]; 2]| -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for r in 0..2 {
+            for c in 0..2 {
+                let mut x = 0.0;
+                for k in 0..2 {
+                    for l in 0..2 {
+                        x += u[r][k] * a[k][l] * vt[l][c];
+                    }
+                }
+                out[2 * r + c] = x;
+            }
+        }
+        out
+    };
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let modes = [
+        (l1, mode([[co, 0.0], [0.0, so]])),
+        (l2, mode([[-so, 0.0], [0.0, co]])),
+        (twist, mode([[0.0, -h], [h, 0.0]])),
+        (flip, mode([[0.0, h], [h, 0.0]])),
+    ];
+    let mut out = [[0.0; 4]; 4];
+    for (l, q) in modes {
+        if l > 0.0 {
+            for r in 0..4 {
+                for c in 0..4 {
+                    out[r][c] += l * q[r] * q[c];
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Signed 2×2 SVD J = Rot(φ) diag(σ1, σ2) Rot(ϑ), σ1 ≥ |σ2|, σ2 < 0 iff det J < 0.
@@ -356,7 +422,7 @@ fn face_terms(rest: &Rest, t: usize, f: [u32; 3], uv: &[[f64; 2]], method: Polis
     let gr = &rest.grad[t];
     let g4 = psi_grad(&j, k);
     let (h4, r4) = match method {
-        PolishMethod::ProjectedNewton => (psi_derivatives(&j, k).1, [0.0; 4]),
+        PolishMethod::ProjectedNewton => (psi_projected_hessian(&j, k), [0.0; 4]),
         PolishMethod::Slim => slim_proxy(&j),
     };
     let mut grad = [0.0; 6];
@@ -511,8 +577,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
     idx.extend((0..n).map(|i| Pair { row: i, col: i }));
     let (symbolic, argsort) = SymbolicSparseColMat::<usize>::try_new_from_indices(n, n, &idx)
         .map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
-    let symbolic_llt = SymbolicLlt::try_new(symbolic.as_ref(), Side::Lower)
-        .map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
+    let mut cholesky = PatternCholesky::new(symbolic.as_ref())?;
 
     let mut values = vec![0.0; idx.len()];
     for _ in 0..options.max_iterations {
@@ -558,8 +623,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
         }
         let matrix = SparseColMat::<usize, f64>::new_from_argsort(symbolic.clone(), &argsort, &values)
             .map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
-        let llt = Llt::try_new_with_symbolic(symbolic_llt.clone(), matrix.as_ref(), Side::Lower)
-            .map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
+        cholesky.refactor(matrix.as_ref())?;
         // Projected Newton: H d = −g. SLIM: (K + μI) x' = b + μx, d = x' − x.
         let mut d = Mat::<f64>::from_fn(n, 1, |i, _| match method {
             PolishMethod::ProjectedNewton => -grad[i],
@@ -571,7 +635,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
                 }
             }
         });
-        llt.solve_in_place(d.as_mut());
+        cholesky.solve_in_place(d.as_mut());
         let dir: Vec<f64> = (0..n)
             .map(|i| match method {
                 PolishMethod::ProjectedNewton => d[(i, 0)],
@@ -667,6 +731,47 @@ mod tests {
             for k in 0..4 {
                 let fd = (gp[k] - gm[k]) / (2.0 * h);
                 assert!((fd - p[k][i]).abs() < 1e-5, "hess {k},{i}: {fd} vs {}", p[k][i]);
+            }
+        }
+    }
+
+    #[test]
+    fn analytic_projection_matches_the_jacobi_projection() {
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let mut rnd = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        let mut tried = 0;
+        while tried < 300 {
+            let j = [rnd(), rnd(), rnd(), rnd()];
+            let det = j[0] * j[3] - j[1] * j[2];
+            if det < 0.05 {
+                continue;
+            }
+            tried += 1;
+            for energy in [PolishEnergy::SymmetricDirichlet, PolishEnergy::Stretch, PolishEnergy::Blend(0.5)] {
+                let k = energy.coefficients();
+                let (_, reference) = psi_derivatives(&j, k);
+                let analytic = psi_projected_hessian(&j, k);
+                let scale = reference.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs())).max(1.0);
+                for r in 0..4 {
+                    for c in 0..4 {
+                        assert!((reference[r][c] - analytic[r][c]).abs() < 1e-7 * scale, "{energy:?} J={j:?} [{r}][{c}]: {} vs {}", reference[r][c], analytic[r][c]);
+                    }
+                }
+            }
+        }
+        // Equal singular values: the flip eigenvalue's limit.
+        let j = [0.8, -0.6, 0.6, 0.8];
+        let k = PolishEnergy::SymmetricDirichlet.coefficients();
+        let (_, reference) = psi_derivatives(&j, k);
+        let analytic = psi_projected_hessian(&j, k);
+        for r in 0..4 {
+            for c in 0..4 {
+                assert!((reference[r][c] - analytic[r][c]).abs() < 1e-9, "rotation [{r}][{c}]");
             }
         }
     }

@@ -42,6 +42,16 @@ pub struct Timings {
     pub factorization: f64,
     pub local: f64,
     pub solve: f64,
+    /// The start map (Floater's map, LSCM or both), part of `setup`; it
+    /// overlaps the first factorization, which runs beside it.
+    pub start_map: f64,
+    /// No-flip stages ([`crate::noflip`]), each 0 when it did not run: the
+    /// §4.6 θ search, the guarded iterations, the symmetric-Dirichlet
+    /// polish, and the L²-stretch and blended polishes.
+    pub theta_search: f64,
+    pub guarded: f64,
+    pub polish: f64,
+    pub stretch_polish: f64,
     pub total: f64,
 }
 
@@ -51,6 +61,11 @@ impl Timings {
         self.factorization += o.factorization;
         self.local += o.local;
         self.solve += o.solve;
+        self.start_map += o.start_map;
+        self.theta_search += o.theta_search;
+        self.guarded += o.guarded;
+        self.polish += o.polish;
+        self.stretch_polish += o.stretch_polish;
         self.total += o.total;
     }
 }
@@ -114,6 +129,7 @@ pub struct Solver {
     global: Option<GlobalPhase>,
     /// Seconds of the factorization built in [`Solver::with_pins`], not yet reported.
     pending_factor_seconds: f64,
+    start_map_seconds: f64,
     // Buffers reused by every iteration, so the loop allocates nothing.
     ring_l: Vec<Mat2>,
     slot_rhs: Vec<[f64; 2]>,
@@ -247,13 +263,17 @@ impl Solver {
         // start map, so the first factorization overlaps the start's solve
         // (faer runs sequentially; the phases' timings then overlap too).
         // The fixed-vertex search (a Dijkstra) runs beside the start map too.
-        let (init_uv, global) = rayon::join(start_map, || {
+        let timed_start_map = || {
+            let t = Instant::now();
+            start_map().map(|uv| (uv, t.elapsed().as_secs_f64()))
+        };
+        let (init_uv, global) = rayon::join(timed_start_map, || {
             let candidates = fixed_vertex_candidates(&topo, &geom, &defects);
             let first_fixed = fixed_set_of(pins, options, &candidates, topo.vertex_count, 0)?;
             let t = Instant::now();
             global_phase_for(&topo, &weights, &twin, options.global_system, &first_fixed).map(|g| (g, t.elapsed().as_secs_f64(), candidates))
         });
-        let init_uv = init_uv?;
+        let (init_uv, start_map_seconds) = init_uv?;
         let (global, factor_seconds, candidates) = global?;
         let mut solver = Solver {
             positions: positions.to_vec(),
@@ -273,6 +293,7 @@ impl Solver {
             candidates,
             global: Some(global),
             pending_factor_seconds: factor_seconds,
+            start_map_seconds,
             ring_l: vec![[1.0, 0.0, 0.0, 1.0]; n_slots],
             slot_rhs: vec![[0.0; 2]; n_slots],
             slot_energy: vec![0.0; n_slots],
@@ -551,6 +572,7 @@ impl Solver {
         let mut best = best.ok_or(MeshError::InvalidFixedVertex { vertex: u32::MAX })?;
         best.timings = total;
         best.timings.setup = self.setup_seconds;
+        best.timings.start_map = self.start_map_seconds;
         best.timings.total += self.setup_seconds;
         Ok(best)
     }

@@ -123,10 +123,8 @@ pub fn unwrap(
     let mut timings = Timings::default();
     let mut largest: Option<&IslandReport> = None;
     for (report, uv) in &outcomes {
-        timings.setup += report.timings.setup;
-        timings.factorization += report.timings.factorization;
-        timings.local += report.timings.local;
-        timings.solve += report.timings.solve;
+        // Every phase summed over islands; `total` stays the call's wall time.
+        timings.add(&report.timings);
         if report.error.is_none() {
             for (i, &f) in report.faces.iter().enumerate() {
                 corner_uv[f as usize] = uv[i];

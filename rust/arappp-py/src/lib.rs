@@ -217,6 +217,11 @@ fn timings_dict<'py>(py: Python<'py>, t: &core::Timings) -> PyResult<Bound<'py, 
     d.set_item("factorization", t.factorization)?;
     d.set_item("local", t.local)?;
     d.set_item("solve", t.solve)?;
+    d.set_item("start_map", t.start_map)?;
+    d.set_item("theta_search", t.theta_search)?;
+    d.set_item("guarded", t.guarded)?;
+    d.set_item("polish", t.polish)?;
+    d.set_item("stretch_polish", t.stretch_polish)?;
     d.set_item("total", t.total)?;
     Ok(d)
 }
