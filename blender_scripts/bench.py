@@ -100,6 +100,7 @@ def real_meshes():
 
 
 def real_worker(name):
+    import numpy as np
     import compare_lib as cl
     mesh = dict(real_meshes())[name]
     V, F = mesh.V, mesh.F
@@ -284,6 +285,15 @@ def main(argv=None):
 
 
 def report(results, args, out, load, real=()):
+    if not results:
+        text = "\n".join(["# Benchmark: ARAP++ against Blender's unwraps", "",
+                          "Machine: {} cores shared with other work (load average {:.1f} at the start).".format(
+                              os.cpu_count(), load[0]), ""] + real_report(real) + [""])
+        (out / "bench.md").write_text(text)
+        (out / "bench_real.json").write_text(json.dumps(list(real), indent=1))
+        print()
+        print(text)
+        return
     import numpy as np
     from arappp import LARGE_ISLAND_FACES
     sizes = args.sizes
