@@ -85,7 +85,8 @@ def worker(method, faces):
 
 
 # Per-stage seconds of arappp.unwrap (result.timings, summed over islands), in table order.
-STAGES = (("set-up", "setup"), ("start map", "start_map"), ("ARAP++ iterations", None),
+STAGES = (("set-up", "setup"), ("start map", "start_map"), ("factorizations", "factorization"),
+          ("ARAP++ iterations", None),
           ("θ search", "theta_search"), ("guarded", "guarded"), ("polish", "polish"),
           ("stretch polish", "stretch_polish"))
 
@@ -106,6 +107,14 @@ def real_worker(name):
     V, F = mesh.V, mesh.F
     import bpy  # noqa: F401
     import arappp
+    # One untimed call of every method on a small height field first, so no timed call pays a
+    # first-call cost (thread pool start, code paged in) that the others do not.
+    cl.clear_scene()
+    Vw, Fw = cl.heightfield_faces(2000)
+    arappp.unwrap(Vw, Fw)
+    warm = cl.bpy_object("warm-up", Vw, Fw)
+    for method in cl.BLENDER_METHODS:
+        cl.blender_unwrap(warm, Fw, method)
     cl.clear_scene()
     closed = mesh.boundary_loops == 0 and mesh.seams is None
     t = time.perf_counter()
@@ -162,8 +171,10 @@ def real_report(rows):
     lines = ["## Shared meshes: `arappp.unwrap` against Blender's unwraps on the same cut", "",
              "One worker process per mesh, one run of each method in it: `arappp.unwrap` with its defaults "
              "(closed meshes with `auto_cut=True`, or their seam file), then Blender's unwraps on the same cut "
-             "(the automatic cut's edges marked as seams). Stage columns are `result.timings` (seconds, summed "
-             "over islands); set-up includes the start map and the first factorization, which runs beside it. "
+             "(the automatic cut's edges marked as seams), after one untimed warm-up call of every method on a "
+             "small height field. Stage columns are `result.timings` (seconds, summed over islands); set-up "
+             "includes the start map, and the first of the factorizations runs beside it (so it overlaps "
+             "set-up); the others are the §4.3 restarts'. "
              "Ratios are ARAP++'s seconds over each Blender method's, measured in the same process; the goals "
              "are ≤ 1 against ANGLE_BASED and ≤ 0.3 against MINIMUM_STRETCH.", ""]
     head = (["mesh", "faces", "cut", "ARAP++ s"] + [label for label, _ in STAGES]

@@ -13,7 +13,8 @@ import arappp
 from conftest import grid, grid_with_hole, height_field
 
 METRIC_KEYS = {"angle", "area", "l2_stretch", "flipped", "degenerate"}
-TIMING_KEYS = {"setup", "factorization", "local", "solve", "total"}
+TIMING_KEYS = {"setup", "factorization", "local", "solve", "start_map", "theta_search", "guarded", "polish",
+               "stretch_polish", "total"}
 
 
 def corners_agree_per_vertex(f: np.ndarray, uv: np.ndarray) -> bool:

@@ -25,6 +25,7 @@ use crate::error::MeshError;
 use crate::geometry::{corner_lengths, mollify, triangle_area};
 use crate::noflip::{lerp_map, max_injective_step, signed_area2};
 use crate::factor::PatternCholesky;
+use crate::metrics::ordered_reduce;
 use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 use faer::Mat;
 use rayon::prelude::*;
@@ -193,12 +194,10 @@ pub fn symmetric_dirichlet_energy(positions: &[[f64; 3]], faces: &[[u32; 3]], uv
     energy(&rest, faces, uv, PolishEnergy::SymmetricDirichlet.coefficients())
 }
 
+/// Summed in a fixed order (rayon's `sum` adds in an order that depends on
+/// scheduling, and E decides the line search, so the map would too).
 fn energy(rest: &Rest, faces: &[[u32; 3]], uv: &[[f64; 2]], k: Psi) -> f64 {
-    faces
-        .par_iter()
-        .enumerate()
-        .map(|(t, &f)| rest.weight[t] * psi(&jacobian(rest, t, f, uv), k))
-        .sum()
+    ordered_reduce(faces.len(), 0.0, |t| rest.weight[t] * psi(&jacobian(rest, t, faces[t], uv), k), |a, b| a + b)
 }
 
 /// Eigen-decomposition of a symmetric 4×4 matrix by cyclic Jacobi rotations:
@@ -541,16 +540,18 @@ pub fn polish_symmetric_dirichlet_with_fixed(
 
     if options.rescale && fixed.is_empty() {
         // E(s·uv) = s²·a + b/s² with a = Σ w(k.a‖J‖² + k.b·det), b = Σ w‖J⁻¹‖²: minimum at s⁴ = b/a.
-        let (a, b) = faces
-            .par_iter()
-            .enumerate()
-            .map(|(t, &f)| {
-                let j = jacobian(&rest, t, f, uv);
+        let uv_now: &[[f64; 2]] = uv;
+        let (a, b) = ordered_reduce(
+            faces.len(),
+            (0.0, 0.0),
+            |t| {
+                let j = jacobian(&rest, t, faces[t], uv_now);
                 let fro = j.iter().map(|x| x * x).sum::<f64>();
                 let det = j[0] * j[3] - j[1] * j[2];
                 (rest.weight[t] * (k.a * fro + k.b * det), rest.weight[t] * fro / (det * det))
-            })
-            .reduce(|| (0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
+            },
+            |x, y| (x.0 + y.0, x.1 + y.1),
+        );
         let s = (b / a).powf(0.25);
         if s.is_finite() && s > 0.0 {
             for p in uv.iter_mut() {

@@ -354,3 +354,27 @@ fn no_flip_on_extreme_bumps_is_valid_but_misses_the_l2_target() {
         check_disk(&format!("square bump h={h} σ={sigma}"), &g.positions, &g.faces, false);
     }
 }
+
+#[test]
+fn no_flip_timings_record_the_stages_that_ran() {
+    use arappp_core::noflip::{Stage, THETAS};
+    let g = arappp_core::generate::bump(4000, 4.0, 0.2);
+    let report = no_flip(&g.positions, &g.faces, &[], &Options::default(), &NoFlipOptions::default()).unwrap();
+    assert!(report.plain.flipped > 0, "the test needs a mesh on which plain ARAP++ folds");
+    let t = report.result.timings;
+    // By default the θ search and the guarded iterations do not run; the polishes do.
+    assert!(report.theta_search.is_empty() && !report.candidates.iter().any(|c| matches!(c.stage, Stage::StretchTheta(_) | Stage::Guarded)));
+    assert_eq!((t.theta_search, t.guarded), (0.0, 0.0));
+    assert!(t.polish > 0.0 && t.stretch_polish > 0.0 && t.setup > 0.0, "{t:?}");
+    assert!(t.total >= t.polish + t.stretch_polish, "{t:?}");
+    // Asked for, they run and are timed.
+    let all = NoFlipOptions { thetas: THETAS.to_vec(), guarded: true, ..NoFlipOptions::default() };
+    let report = no_flip(&g.positions, &g.faces, &[], &Options::default(), &all).unwrap();
+    assert_eq!(report.theta_search.len(), THETAS.len());
+    assert!(report.result.timings.theta_search > 0.0 && report.result.timings.guarded > 0.0, "{:?}", report.result.timings);
+    // A flip-free plain run comes back without any polish.
+    let flat = arappp_core::generate::bump(2000, 0.2, 0.3);
+    let report = no_flip(&flat.positions, &flat.faces, &[], &Options::default(), &NoFlipOptions::default()).unwrap();
+    assert_eq!(report.stage, Stage::Plain);
+    assert_eq!((report.result.timings.polish, report.result.timings.stretch_polish), (0.0, 0.0));
+}
