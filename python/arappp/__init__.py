@@ -350,7 +350,9 @@ def unwrap(
             ``"shape_preserving_symmetric"``.
         fixed_vertex: vertex held fixed in the global phase; ``None`` picks a
             flat one far from the boundary (§4.3).
-        max_restarts: restarts with another fixed vertex when flips remain.
+        max_restarts: restarts with another fixed vertex when flips remain;
+            with ``no_flip=True`` none are made, the flip-free stages remove
+            the flips instead.
         on_island_error: ``"raise"`` raises MeshError if any island failed;
             ``"keep"`` returns the result, failed islands at UV 0 and listed
             in ``result.failed_islands`` with their error.

@@ -365,6 +365,11 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
     let mut plain_options = options.clone();
     plain_options.no_flip = false;
     plain_options.stretch_theta = None;
+    // No §4.3 restarts: here the flip-free stages remove the folds, and on all
+    // 20 shared meshes no restart ever made plain ARAP++ flip-free (the
+    // results were identical without them), while each cost a factorization
+    // and five iterations.
+    plain_options.max_restarts = 0;
     let mut solver = Solver::with_topology(positions, faces, topology, pins, &plain_options)?;
     let plain = solver.solve()?;
     let plain_metrics = plain.metrics;
