@@ -324,8 +324,10 @@ def unwrap(
         max_iterations: upper bound on local/global iterations (§4.3).
         tolerance: stop when angle and area distortion both change by less.
         stretch_theta: exponent θ of the stretch operator, Eq. (7); ``None``
-            runs plain Eq. (6). Used as given only with ``no_flip=False``:
-            the flip-free path (the default) searches θ itself.
+            runs plain Eq. (6). With ``no_flip=True`` (the default) a given θ
+            adds one Eq. (7) step from the initial map to the flip-free
+            candidates; ``None`` tries none (measured on every shared mesh,
+            no θ map ever won).
         holes: ``"virtual_nodes"`` fills every hole with a virtual node
             (§4.5, approach 2); ``"lscm_init"`` starts from LSCM (approach 1).
         auto_cut: cut closed and higher-genus islands into disks.
