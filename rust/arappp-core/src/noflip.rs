@@ -135,7 +135,8 @@ use std::time::Instant;
 /// 1.2–1.4 on the high-curvature meshes of issue 4.
 pub const L2_TARGET: f64 = 1.5;
 
-/// Exponents θ of Eq. (7) tried by the §4.6 remedy. Negative θ spreads the
+/// Exponents θ of Eq. (7) the §4.6 remedy tries when asked to
+/// ([`NoFlipOptions::thetas`]; by default it tries none). Negative θ spreads the
 /// stretched (high-μ) rings out and is what makes the one step flip-free on
 /// the meshes measured; θ > 0 folded thousands of faces on every mesh that
 /// needed the remedy, so only two small positive values are kept.
@@ -508,8 +509,9 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
 /// [`no_flip`]'s map with the default parts: flip-free ARAP++ of a
 /// disk-topology mesh.
 ///
-/// A caller's `stretch_theta` replaces the automatic θ search by that one θ
-/// (the other stages still run), so it is honoured rather than ignored.
+/// A caller's `stretch_theta` adds that one θ's Eq. (7) step to the
+/// candidates (the default tries none; the other stages still run), so it is
+/// honoured rather than ignored.
 pub fn arappp_no_flip(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
     arappp_no_flip_with_topology(positions, faces, None, pins, options)
 }
