@@ -142,6 +142,14 @@ class Timings(TypedDict):
     factorization: float
     local: float
     solve: float
+    start_map: float
+    """The start map (Floater's map and/or LSCM), part of ``setup``."""
+    theta_search: float
+    """No-flip stages, 0 when they did not run: the §4.6 θ search, the guarded
+    iterations, the symmetric-Dirichlet polish, the L²-stretch and blended polishes."""
+    guarded: float
+    polish: float
+    stretch_polish: float
     total: float
 
 
@@ -449,8 +457,10 @@ def unwrap(
         max_iterations: upper bound on local/global iterations (§4.3).
         tolerance: stop when angle and area distortion both change by less.
         stretch_theta: exponent θ of the stretch operator, Eq. (7); ``None``
-            runs plain Eq. (6). Used as given only with ``no_flip=False``:
-            the flip-free path (the default) searches θ itself.
+            runs plain Eq. (6). With ``no_flip=True`` (the default) a given θ
+            adds one Eq. (7) step from the initial map to the flip-free
+            candidates; ``None`` tries none (measured on every shared mesh,
+            no θ map ever won).
         holes: ``"virtual_nodes"`` fills every hole with a virtual node
             (§4.5, approach 2); ``"lscm_init"`` starts from LSCM (approach 1).
         auto_cut: cut closed and higher-genus islands into disks.
@@ -475,7 +485,9 @@ def unwrap(
             ``"shape_preserving_symmetric"``.
         fixed_vertex: vertex held fixed in the global phase; ``None`` picks a
             flat one far from the boundary (§4.3).
-        max_restarts: restarts with another fixed vertex when flips remain.
+        max_restarts: restarts with another fixed vertex when flips remain;
+            with ``no_flip=True`` none are made, the flip-free stages remove
+            the flips instead.
         on_island_error: ``"raise"`` raises MeshError if any island failed;
             ``"keep"`` returns the result, failed islands at UV 0 and listed
             in ``result.failed_islands`` with their error.
