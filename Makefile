@@ -97,7 +97,7 @@ demo-blender: deps develop
 	mkdir -p $(OUT)
 	$(PY) blender_scripts/apps_demo.py $(if $(MESH),$(MESH),@demo) --out-dir $(OUT) --auto-cut $(AUTO_CUT)
 
-## ---- proof: comparison and benchmark (issue 7) ----------------------------
+## ---- proof: comparison and benchmark -------------------------------------------
 
 # ARAP++ against Blender's three unwraps, xatlas and the baselines on ../shared/meshes (when present) and
 # generated surfaces, plus the paper's Tables 1-4: out/compare/report.md, plots, UV layout pictures.

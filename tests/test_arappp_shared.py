@@ -15,7 +15,7 @@ def test_nefertiti_round_trip(shared_mesh, tmp_path):
     assert r.uv.shape == (562, 3, 2) and np.isfinite(r.uv).all()
     assert r.ok and r.metrics["flipped"] == 0 and r.metrics["degenerate"] == 0
     assert_metrics_match(r.metrics, reference_metrics(v, f, r.uv))
-    # NOTES.md's sanity figures (angle / area / L2 about 0.055 / 0.059 / 1.03):
+    # The sanity figures of docs/DESIGN.md, "Paper readings" (angle / area / L2 about 0.055 / 0.059 / 1.03):
     # far from them means a bug somewhere between the core and here.
     assert 0.02 < r.metrics["angle"] < 0.1
     assert 0.02 < r.metrics["area"] < 0.1

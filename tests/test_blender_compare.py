@@ -1,4 +1,4 @@
-"""ARAP++ against Blender's own unwraps, measured by one metrics code (issue 7).
+"""ARAP++ against Blender's own unwraps, measured by one metrics code.
 
 Claim: with default options, the add-on's operator gives lower area distortion than Blender 5.0's
 ANGLE_BASED and CONFORMAL unwraps on the same mesh, and no flipped face. Every mesh runs in a fresh bpy
@@ -18,7 +18,7 @@ from blender_helpers import REPO, SHARED_MESHES, run_in_blender
 sys.path.insert(0, str(REPO / "blender_scripts"))
 import compare_lib as cl  # noqa: E402
 
-# Measured (issue 7): bump-domain.obj is planar (z = 0 everywhere). ANGLE_BASED, CONFORMAL and ARAP++ all
+# Measured: bump-domain.obj is planar (z = 0 everywhere). ANGLE_BASED, CONFORMAL and ARAP++ all
 # reproduce the plane; what is left is the rounding of Blender's float32 UV storage: area 1.46e-6
 # (ANGLE_BASED), 1.49e-6 (CONFORMAL), 2.31e-6 (ARAP++ operator; arappp.unwrap itself gives 5e-12 in
 # float64). "Strictly lower" is then a comparison of rounding noise, which ARAP++ loses.

@@ -1,4 +1,4 @@
-"""Hostile meshes and failures in the uv.arappp_unwrap operator (issue 9: "In Blender", "Nothing lost").
+"""Hostile meshes and failures in the uv.arappp_unwrap operator (nothing lost, nothing crashes).
 
 Every case runs in a fresh bpy subprocess (see blender_helpers). The contract tested is the one the
 operator documents in its execute():

@@ -1,4 +1,4 @@
-//! Hostile-input harness of issue 9, shared by the cargo-fuzz target
+//! Hostile-input harness (docs/DESIGN.md, "Hostile input"), shared by the cargo-fuzz target
 //! (`fuzz/fuzz_targets/core.rs`) and the seeded proptest run
 //! (`rust/arappp-core/tests/proptest_inputs.rs`, which includes this file by
 //! path), so the CI run checks exactly what the fuzzer checks.
@@ -303,7 +303,7 @@ pub fn zero_length_edge() -> Case {
     c
 }
 
-/// Named hand-built cases: the xatlas robustness models and the families of issue 9.
+/// Named hand-built cases: the xatlas robustness models and the hostile-input families.
 pub fn named_cases() -> Vec<(&'static str, Case)> {
     let mut huge = grid(3, 3);
     huge.positions.iter_mut().for_each(|p| *p = p.map(|x| x * 1e300));
@@ -590,7 +590,7 @@ fn signed_area2(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
-/// Every property of issue 9 over every public entry point.
+/// Every hostile-input property over every public entry point.
 pub fn check(c: &Case) {
     check_unwrap(c);
     check_disk(c);

@@ -1,4 +1,4 @@
-//! Plain ARAP++ against the no-flip strategy (issue 4), per mesh: flipped
+//! Plain ARAP++ against the no-flip strategy (docs/DESIGN.md, "Flip-free maps"), per mesh: flipped
 //! faces, L² stretch, area distortion, time, and which stage won.
 //!
 //! cargo run --release -p arappp-core --example noflip_table [-- --verbose] [mesh names...]

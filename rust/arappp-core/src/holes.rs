@@ -173,7 +173,7 @@ pub fn arappp_multi_boundary(positions: &[[f64; 3]], faces: &[[u32; 3]], options
     topology.require_genus_zero_with_boundary()?;
     match options.holes {
         Holes::VirtualNodes => arappp_virtual_nodes(positions, faces, options),
-        // Issue 9 fuzzing: approach 1 ignored `no_flip` (an open tube came back
+        // Found by fuzzing: approach 1 ignored `no_flip` (an open tube came back
         // with folded faces). Its LSCM start has no flip-free guarantee, the
         // filled disk of approach 2 has one: fall back to it when needed.
         Holes::LscmInit => match arappp_lscm_init(positions, faces, options) {
@@ -222,7 +222,7 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
     let step = (candidates.len() / (attempts + 1)).max(1);
 
     if options.no_flip {
-        // Issue 4's flip-free strategy on the filled disk, with an input vertex fixed.
+        // The flip-free strategy on the filled disk, with an input vertex fixed.
         let fixed = match options.fixed_vertex {
             Some(v) => v,
             None => candidates[0],

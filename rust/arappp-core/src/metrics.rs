@@ -112,7 +112,7 @@ fn check_faces(vertex_count: usize, faces: &[[u32; 3]]) -> Result<(), MeshError>
 
 /// Power of two that brings the largest coordinate of the faces' vertices
 /// near 1 when a 3D area of that size would overflow or underflow; 1 (the
-/// common case) otherwise. Issue 9 fuzzing: coordinates of 1e300 made every
+/// common case) otherwise. Found by fuzzing: coordinates of 1e300 made every
 /// area +inf and Dist_area inf/inf = NaN. Scaling by a power of two is exact
 /// and every metric is scale-invariant, so the metrics are those of the
 /// unscaled mesh wherever that one did not overflow.

@@ -1,5 +1,5 @@
 //! Flip-free maps: the flip-avoiding line search of Smith and Schaefer (2015),
-//! and the no-flip strategy built on it (issue 4, "Valid maps on every mesh").
+//! and the no-flip strategy built on it (docs/DESIGN.md, "Flip-free maps").
 //!
 //! * [`max_injective_step`] — the largest step from a flip-free map toward a
 //!   target that keeps every triangle positively oriented (Smith & Schaefer
@@ -132,7 +132,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 /// L² stretch a no-flip result should reach; Blender's Minimum Stretch gets
-/// 1.2–1.4 on the high-curvature meshes of issue 4.
+/// 1.2–1.4 on the high-curvature shared meshes (mushroom, camelhead, face).
 pub const L2_TARGET: f64 = 1.5;
 
 /// Exponents θ of Eq. (7) the §4.6 remedy tries when asked to
@@ -329,7 +329,7 @@ fn polished(
 
 /// A no-flip ARAP++ map of a disk-topology mesh (`positions` V×3, `faces`
 /// F×3, optional `pins`): flip-free and non-degenerate by construction,
-/// useful by measurement (issue 4).
+/// useful by measurement (`examples/noflip_table`).
 ///
 /// Plain ARAP++ runs first. Flip-free with L² ≤ [`L2_TARGET`], it is returned
 /// unchanged. Flip-free with a higher L², only the polish is tried, and kept

@@ -39,7 +39,7 @@ pub enum GlobalSystem {
     /// Eq. (6) as written: row i comes from E(f_i) alone. Not symmetric for
     /// mean-value weights; sparse LU. The default: it gives equal or lower
     /// area distortion and fewer flips than the symmetric minimiser of W
-    /// (see `NOTES.md` and the benchmark example).
+    /// (docs/DESIGN.md, "Paper readings", and the benchmark example).
     Eq6,
     /// The exact minimiser of W = Σ E(f_i) over q for fixed L: a symmetric
     /// Laplacian with weights ω_ij + ω_ji; sparse Cholesky.

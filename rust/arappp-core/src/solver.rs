@@ -4,7 +4,7 @@
 //! Precompute ([`Solver::new`]): topology, intrinsic (mollified) geometry,
 //! the flattened 1-rings p (§4.2), the weights ω (§3.1, §4.4), the initial
 //! map (§4.2), the fixed-vertex candidates (§4.3). The flattened rings depend
-//! only on the 3D mesh, so they never change (NOTES: "Local frames").
+//! only on the 3D mesh, so they never change (docs/DESIGN.md, "Paper readings": local frames).
 //!
 //! Solve ([`Solver::solve`]): the global matrix of Eq. (6) depends only on ω
 //! and the fixed vertex, so it is factored once per fixed vertex; every
@@ -178,7 +178,7 @@ impl Solver {
                 return Err(MeshError::InvalidOption(format!("pin on vertex {v} at {uv:?} is out of range or not finite")));
             }
         }
-        // Issue 9 fuzzing: one vertex pinned to two UVs was accepted and
+        // Found by fuzzing: one vertex pinned to two UVs was accepted and
         // silently held at one of them; no map satisfies both.
         let mut by_vertex: Vec<(u32, [u64; 2])> = pins.iter().map(|&(v, uv)| (v, uv.map(f64::to_bits))).collect();
         by_vertex.sort_unstable();
@@ -448,7 +448,7 @@ impl Solver {
         });
         let (ring_l, weights, prev) = (&self.ring_l, &self.weights, &self.prev_slot);
         // Per spoke: ω_ij/2 (L_{(i,j,j+1)} + L_{(i,j,j−1)})(p_i − p_j), or the one
-        // triangle's L at full weight ω_ij on a boundary spoke (NOTES).
+        // triangle's L at full weight ω_ij on a boundary spoke (docs/DESIGN.md, "Paper readings").
         self.slot_rhs
             .par_iter_mut()
             .zip(self.slot_energy.par_iter_mut())
@@ -645,7 +645,7 @@ impl Solver {
         if start.len() != self.topo.vertex_count {
             return Err(MeshError::ShapeMismatch(format!("start map has {} UVs for {} vertices", start.len(), self.topo.vertex_count)));
         }
-        // Issue 9 fuzzing: the loop below checks every iterate, but with
+        // Found by fuzzing: the loop below checks every iterate, but with
         // max_iterations = 0 an overflowed start (coordinates near 1e150, an
         // infinite circle radius) came back as the result, inf and NaN included.
         if let Some(v) = start.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
@@ -853,7 +853,7 @@ fn twin_slots(topo: &Topology) -> Vec<u32> {
 }
 
 /// Fixed-vertex candidates (§4.3: "a node in the relatively flat region and
-/// far away from the boundary"). Taking "flat" literally (NOTES): among the
+/// far away from the boundary"). Taking "flat" literally (docs/DESIGN.md, "Paper readings"): among the
 /// interior vertices whose |angle defect| is in the lowest fifth, sorted by
 /// geodesic (edge-path) distance from the boundary, farthest first.
 /// "Farthest from the boundary" alone can pick a cone tip, e.g. a bump's apex.
@@ -904,7 +904,7 @@ pub fn fixed_vertex_candidates(topo: &Topology, geom: &RingGeometry, defects: &[
     let cut = abs_def[(abs_def.len() - 1) / 5];
     let flat: Vec<u32> = interior.iter().copied().filter(|&i| defects[i as usize].abs() <= cut).collect();
     // A NaN cut keeps no vertex, and an empty list panicked in `fixed_set`
-    // (issue 9 fuzzing, a mesh collapsed to one point): keep them all instead.
+    // (found by fuzzing: a mesh collapsed to one point): keep them all instead.
     if !flat.is_empty() {
         interior = flat;
     }

@@ -1,4 +1,4 @@
-//! Issue 2: ARAP++ on disk-topology meshes (Algorithm 1), each test a real property.
+//! ARAP++ on disk-topology meshes (Algorithm 1), each test a real property.
 
 use arappp_core::fitting::{authalic_delta, authalic_energy, fitting_matrix, singular_values};
 use arappp_core::generate::{cylinder_patch, grid, notched_disk, unit_noise};
@@ -283,7 +283,7 @@ fn shared_disk_meshes_unwrap_without_flips_and_below_the_initial_area_distortion
         eprintln!("{name}: {:?}, W per iteration {w:?}", r.metrics);
         assert!(r.metrics.area < h[0].metrics.area, "{name}: area {} not below initial {}", r.metrics.area, h[0].metrics.area);
         // Uncut closed-like scans fold under plain iteration (face.obj is a whole head
-        // opened at the neck; camel_b has double-sided flaps); issue 4 makes them flip-free.
+        // opened at the neck; camel_b has double-sided flaps); the no-flip strategy makes them flip-free (tests/noflip.rs).
         if !["camel_b.obj", "face.obj"].contains(&name) {
             assert_eq!(r.metrics.flipped, 0, "{name}");
         }
@@ -361,7 +361,7 @@ fn no_flip_history_reports_a_finite_energy_for_every_record() {
     }
 }
 
-/// Issue 7 speed path: the symmetrised shape-preserving start is still a
+/// The large-island fast path: the symmetrised shape-preserving start is still a
 /// convex-combination map — every interior vertex at the (ω_ij + ω_ji)/2-weighted
 /// mean of its ring — and so still flip-free, on planar and curved islands.
 #[test]

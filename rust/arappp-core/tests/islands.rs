@@ -1,4 +1,4 @@
-//! Seams, islands, pins and automatic cuts (issue 4): cut.rs, islands.rs,
+//! Seams, islands, pins and automatic cuts: cut.rs, islands.rs,
 //! cutgraph.rs and unwrap.rs. Generated meshes cover everything; the shared
 //! meshes (../shared/meshes) add real ones and are skipped when absent.
 

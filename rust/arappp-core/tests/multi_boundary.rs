@@ -208,8 +208,8 @@ fn shared_mesh(name: &str) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
 #[test]
 fn approach_2_on_the_shared_multi_boundary_meshes() {
     // Plain Algorithm 1 folds on these near-closed, high-curvature surfaces
-    // (NOTES: "Plain iteration is not injective"); it is reported, and the
-    // assertion is on approach 2 with the no-flip option of issue 4.
+    // (docs/DESIGN.md, "Paper readings": plain iteration is not injective); it is reported, and the
+    // assertion is on approach 2 with the no-flip option.
     for name in ["pig.off", "head.off", "holes.off", "lion.off"] {
         let Some((pos, faces)) = shared_mesh(name) else { continue };
         let loops = Topology::new(pos.len(), &faces).unwrap().boundary_loops.len();

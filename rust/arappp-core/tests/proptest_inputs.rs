@@ -1,4 +1,4 @@
-//! Hostile input, issue 9: the short seeded run of the fuzz harness for CI.
+//! Hostile input: the short seeded run of the fuzz harness for CI.
 //!
 //! The harness (mesh families, mutations, properties) is the fuzz target's own
 //! `fuzz/src/harness.rs`, included by path, so this run checks exactly what
