@@ -70,7 +70,7 @@ def _option_props():
             name="Max Stretch", default=1.1, min=1.0, soft_max=2.0, precision=3,
             description="Auto Seams: largest L2 stretch of a chart (1 is no stretch)"),
         chart_area_bound=FloatProperty(
-            name="Max Area Distortion", default=0.07, min=0.0, soft_max=0.5, precision=3,
+            name="Max Area Distortion", default=0.05, min=0.0, soft_max=0.5, precision=3,
             description="Auto Seams: largest area distortion of a chart (0 keeps every face's area share)"),
         no_flip=BoolProperty(name="No Flip", default=True,
                              description="Guarantee no flipped faces"),

@@ -43,14 +43,15 @@ pub const DEFAULT_L2_BOUND: f64 = 1.1;
 
 /// The per-chart §3.2 area distortion bound by default. L² alone lets a
 /// chart keep limbs whose area shrinks where another grows, since it is an
-/// average; on the closed models of ../shared/meshes/real, 0.1 halves the
-/// whole map's area distortion of a genus-1 part (0.117 → 0.075) for six
-/// charts (docs/DESIGN.md, "Auto Seams").
-pub const DEFAULT_AREA_BOUND: f64 = 0.07;
+/// average. 0.05 is where fandisk, a CAD part, is cut along its creases into
+/// three near-developable charts (area 0.013; at 0.055 to 0.07 it stays at
+/// four charts and 0.046), while the organic models keep 15–21 charts
+/// (docs/DESIGN.md, "Auto Seams").
+pub const DEFAULT_AREA_BOUND: f64 = 0.05;
 
 impl Default for ChartBound {
     fn default() -> Self {
-        ChartBound { l2_stretch: DEFAULT_L2_BOUND, area: Some(DEFAULT_AREA_BOUND), merge_rounds: 8 }
+        ChartBound { l2_stretch: DEFAULT_L2_BOUND, area: Some(DEFAULT_AREA_BOUND), merge_rounds: 16 }
     }
 }
 
