@@ -21,7 +21,7 @@ SHARED_MESHES = REPO.parent / "shared" / "meshes"
 BLENDER_METHODS = ("ANGLE_BASED", "CONFORMAL", "MINIMUM_STRETCH")
 
 # Closed shared meshes and the seam file that cuts each to a disk. Open meshes are used as they are:
-# their seam files (lion*.selection.txt) are slits, not cuts, and the issue asks for seams on closed ones.
+# their seam files (lion*.selection.txt) are slits, not cuts; only closed meshes take a seam file.
 SEAM_FILES = {"blob-closed": "blob.selection.txt"}
 
 

@@ -284,7 +284,7 @@ fn shared_mesh(name: &str) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
     }
 }
 
-/// The issue-4 acceptance properties of a no-flip result against plain ARAP++.
+/// The acceptance properties of a no-flip result against plain ARAP++.
 fn check_no_flip(name: &str, faces: &[[u32; 3]], uv: &[[f64; 2]], plain: &Metrics, nf: &Metrics, l2_target: bool) {
     eprintln!(
         "{name}: plain flipped {} L2 {:.3} area {:.3} | no-flip flipped {} degenerate {} L2 {:.3} area {:.3}",
