@@ -1,6 +1,6 @@
 //! Auto Seams on meshes from the command line: charts, seam length and the
 //! §3.2 metrics per mesh, with the product's options.
-//! `cargo run --release -p arappp-core --example auto_seams -- MESH... [--l2 1.1] [--merge 4]`
+//! `cargo run --release -p arappp-core --example auto_seams -- MESH... [--l2 1.1] [--area 0.05] [--merge 16] [--phases]`
 use arappp_core::{io, unwrap_charts, ChartBound, GlobalSystem, InitialMap, Options};
 use std::path::Path;
 use std::time::Instant;
@@ -28,6 +28,8 @@ fn main() {
         bound = bound.with_area(args.get(i + 1).and_then(|v| v.parse().ok()));
         args.drain(i..i + 2);
     }
+    let phases = args.iter().any(|a| a == "--phases");
+    args.retain(|a| a != "--phases");
     if args.is_empty() {
         eprintln!("usage: auto_seams MESH... [--l2 BOUND]");
         std::process::exit(2);
@@ -52,6 +54,10 @@ fn main() {
             }
         };
         let secs = t.elapsed().as_secs_f64();
+        if phases {
+            // Summed over every trial solve of every chart (islands run in parallel, so above wall time).
+            eprintln!("{path}: {:?}", charts.unwrap.timings);
+        }
         let area3: f64 = mesh
             .faces
             .iter()

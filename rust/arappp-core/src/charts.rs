@@ -451,12 +451,13 @@ struct Search<'a> {
 }
 
 impl Search<'_> {
+    /// Adds the per-phase times of one solve's charts (every trial counts:
+    /// that is where Auto Seams spends its time); `total` stays the wall time.
     fn add_timings(&mut self, reports: &[IslandReport]) {
         for r in reports {
-            self.timings.setup += r.timings.setup;
-            self.timings.factorization += r.timings.factorization;
-            self.timings.local += r.timings.local;
-            self.timings.solve += r.timings.solve;
+            let total = self.timings.total;
+            self.timings.add(&r.timings);
+            self.timings.total = total;
         }
     }
 
