@@ -257,10 +257,14 @@ pub fn double_sided(shared: bool) -> Case {
         let copy = c.positions.clone();
         c.positions.extend(copy);
     }
-    let back: Vec<[u32; 3]> = c.faces.iter().map(|f| {
-        let o = if shared { 0 } else { n };
-        [f[0] + o, f[2] + o, f[1] + o]
-    }).collect();
+    let back: Vec<[u32; 3]> = c
+        .faces
+        .iter()
+        .map(|f| {
+            let o = if shared { 0 } else { n };
+            [f[0] + o, f[2] + o, f[1] + o]
+        })
+        .collect();
     c.faces.extend(back);
     c.corner_uv = Case::mesh(c.positions.clone(), c.faces.clone()).corner_uv;
     c
@@ -643,7 +647,11 @@ pub fn check_unwrap(c: &Case) {
                 }
                 if island.pin_flips > 0 {
                     assert!(c.options.no_flip && island.pins > 0, "island {k}: pin_flips without pins or no_flip");
-                    assert_eq!(island.pin_flips, m.flipped + m.degenerate, "island {k}: pin_flips counts the map's flipped and degenerate faces");
+                    assert_eq!(
+                        island.pin_flips,
+                        m.flipped + m.degenerate,
+                        "island {k}: pin_flips counts the map's flipped and degenerate faces"
+                    );
                 }
             }
         }

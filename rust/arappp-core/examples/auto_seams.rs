@@ -55,7 +55,9 @@ fn main() {
         let area3: f64 = mesh
             .faces
             .iter()
-            .map(|f| arappp_core::geometry::area_3d(mesh.positions[f[0] as usize], mesh.positions[f[1] as usize], mesh.positions[f[2] as usize]))
+            .map(|f| {
+                arappp_core::geometry::area_3d(mesh.positions[f[0] as usize], mesh.positions[f[1] as usize], mesh.positions[f[2] as usize])
+            })
             .sum();
         let Some(m) = charts.unwrap.metrics else {
             eprintln!("{path}: no chart could be unwrapped");

@@ -28,9 +28,7 @@ fn main() {
         match args[k].as_str() {
             "--max-faces" => max_faces = value.parse().unwrap_or_else(|_| fail("--max-faces takes a number")),
             "--mesh" => meshes.push(value.clone()),
-            "--sizes" => {
-                sizes = value.split(',').map(|x| x.parse().unwrap_or_else(|_| fail("--sizes takes N,N,..."))).collect()
-            }
+            "--sizes" => sizes = value.split(',').map(|x| x.parse().unwrap_or_else(|_| fail("--sizes takes N,N,..."))).collect(),
             a => fail(&format!("unknown argument {a} (expected --max-faces, --sizes or --mesh)")),
         }
         k += 2;
@@ -55,9 +53,19 @@ fn main() {
     println!("| mesh | faces | system | start | setup s | factor s | local s | solve s | wall s | angle | area | flipped |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, pos, faces) in &cases {
-        let variants = [(GlobalSystem::Eq6, InitialMap::ShapePreserving), (GlobalSystem::Eq6, InitialMap::Auto), (GlobalSystem::Symmetric, InitialMap::ShapePreserving), (GlobalSystem::Auto, InitialMap::Auto)];
+        let variants = [
+            (GlobalSystem::Eq6, InitialMap::ShapePreserving),
+            (GlobalSystem::Eq6, InitialMap::Auto),
+            (GlobalSystem::Symmetric, InitialMap::ShapePreserving),
+            (GlobalSystem::Auto, InitialMap::Auto),
+        ];
         for (system, start) in variants {
-            let opts = Options::default().with_global_system(system).with_initial_map(start).with_max_iterations(5).with_tolerance(0.0).with_max_restarts(0);
+            let opts = Options::default()
+                .with_global_system(system)
+                .with_initial_map(start)
+                .with_max_iterations(5)
+                .with_tolerance(0.0)
+                .with_max_restarts(0);
             let t = Instant::now();
             let mut s = Solver::new(pos, faces, &opts).unwrap_or_else(|e| fail(&format!("{name}: {e}")));
             let r = s.solve().unwrap_or_else(|e| fail(&format!("{name}: {e}")));
@@ -65,7 +73,17 @@ fn main() {
             let tm = r.timings;
             println!(
                 "| {name} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.4} | {:.4} | {} |",
-                faces.len(), system.name(), start.name(), tm.setup, tm.factorization, tm.local, tm.solve, wall, r.metrics.angle, r.metrics.area, r.metrics.flipped
+                faces.len(),
+                system.name(),
+                start.name(),
+                tm.setup,
+                tm.factorization,
+                tm.local,
+                tm.solve,
+                wall,
+                r.metrics.angle,
+                r.metrics.area,
+                r.metrics.flipped
             );
         }
     }

@@ -4,9 +4,9 @@
 //! cargo run --release -p arappp-core --example noflip_table [-- --verbose] [mesh names...]
 
 use arappp_core::generate;
+use arappp_core::holes::arappp_multi_boundary;
 use arappp_core::io::read_mesh;
 use arappp_core::noflip::{no_flip, NoFlipOptions, Stage};
-use arappp_core::holes::arappp_multi_boundary;
 use arappp_core::{Options, Topology};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -30,7 +30,20 @@ fn main() {
     let only: Vec<&String> = args.iter().filter(|a| !a.starts_with("--")).collect();
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes");
     let mut meshes: Vec<(String, Vec<[f64; 3]>, Vec<[u32; 3]>)> = Vec::new();
-    for name in ["nefertiti.off", "blob.off", "three_peaks.off", "mushroom.off", "camel_b.obj", "bump-domain.obj", "camelhead.off", "face.obj", "pig.off", "head.off", "holes.off", "lion.off"] {
+    for name in [
+        "nefertiti.off",
+        "blob.off",
+        "three_peaks.off",
+        "mushroom.off",
+        "camel_b.obj",
+        "bump-domain.obj",
+        "camelhead.off",
+        "face.obj",
+        "pig.off",
+        "head.off",
+        "holes.off",
+        "lion.off",
+    ] {
         if !only.is_empty() && !only.iter().any(|o| name.starts_with(o.as_str())) {
             continue;
         }
@@ -71,13 +84,31 @@ fn main() {
                 let (pm, nm) = (p.metrics, n.metrics);
                 println!(
                     "| {name} | {} | {} | {:.3} | {:.3} | {:.2} | {} | {} | {:.3} | {:.3} | {:.2} | {stage} |",
-                    faces.len(), pm.flipped, pm.l2_stretch, pm.area, tp, nm.flipped, nm.degenerate, nm.l2_stretch, nm.area, tn
+                    faces.len(),
+                    pm.flipped,
+                    pm.l2_stretch,
+                    pm.area,
+                    tp,
+                    nm.flipped,
+                    nm.degenerate,
+                    nm.l2_stretch,
+                    nm.area,
+                    tn
                 );
             }
             (a, b) => println!("| {name} | {} | {:?} | {:?} |", faces.len(), a.err(), b.err()),
         }
         if loops == 1 {
-            explored.push((name, no_flip(pos, faces, &[], &options, &NoFlipOptions { explore: true, thetas: arappp_core::noflip::THETAS.to_vec(), guarded: true, ..Default::default() })));
+            explored.push((
+                name,
+                no_flip(
+                    pos,
+                    faces,
+                    &[],
+                    &options,
+                    &NoFlipOptions { explore: true, thetas: arappp_core::noflip::THETAS.to_vec(), guarded: true, ..Default::default() },
+                ),
+            ));
         }
     }
     println!();
@@ -90,7 +121,13 @@ fn main() {
         let cell = |pick: &dyn Fn(Stage) -> bool| -> String {
             let mut best: Option<&arappp_core::noflip::Candidate> = None;
             for c in n.candidates.iter().filter(|c| pick(c.stage)) {
-                if best.map(|b| c.metrics.area < b.metrics.area && c.metrics.l2_stretch <= 1.5 || b.metrics.l2_stretch > 1.5 && c.metrics.l2_stretch < b.metrics.l2_stretch).unwrap_or(true) {
+                if best
+                    .map(|b| {
+                        c.metrics.area < b.metrics.area && c.metrics.l2_stretch <= 1.5
+                            || b.metrics.l2_stretch > 1.5 && c.metrics.l2_stretch < b.metrics.l2_stretch
+                    })
+                    .unwrap_or(true)
+                {
                     best = Some(c);
                 }
             }
@@ -102,7 +139,11 @@ fn main() {
                 None => "-".into(),
             }
         };
-        let plain = if n.plain.flipped == 0 { format!("{:.3} / {:.3}", n.plain.l2_stretch, n.plain.area) } else { format!("{} flips", n.plain.flipped) };
+        let plain = if n.plain.flipped == 0 {
+            format!("{:.3} / {:.3}", n.plain.l2_stretch, n.plain.area)
+        } else {
+            format!("{} flips", n.plain.flipped)
+        };
         println!(
             "| {name} | {plain} | {} | {} | {} | {} | {} | {} |",
             cell(&|s| matches!(s, Stage::StretchTheta(_))),
@@ -114,11 +155,20 @@ fn main() {
         );
         if verbose {
             for (th, m) in &n.theta_search {
-                eprintln!("    {name} theta {th:5}: flipped {:4} degenerate {:3} L2 {:9.3} area {:.3} angle {:.3}", m.flipped, m.degenerate, m.l2_stretch, m.area, m.angle);
+                eprintln!(
+                    "    {name} theta {th:5}: flipped {:4} degenerate {:3} L2 {:9.3} area {:.3} angle {:.3}",
+                    m.flipped, m.degenerate, m.l2_stretch, m.area, m.angle
+                );
             }
             eprintln!("    guard steps {:?}", n.guard_steps.iter().map(|a| format!("{a:.1e}")).collect::<Vec<_>>());
             if let Some(p) = &n.polish {
-                eprintln!("    polish: {} it, E {:.4} -> {:.4}, {:.2}s", p.iterations, p.initial_energy, p.energy.last().unwrap(), p.seconds);
+                eprintln!(
+                    "    polish: {} it, E {:.4} -> {:.4}, {:.2}s",
+                    p.iterations,
+                    p.initial_energy,
+                    p.energy.last().unwrap(),
+                    p.seconds
+                );
             }
         }
     }

@@ -13,7 +13,10 @@ fn main() {
         let r = unwrap(&g.positions, &g.faces, &[], &[], &product.with_no_flip(true)).unwrap();
         println!("unwrap {:.3} s {:?} {:?}", t.elapsed().as_secs_f64(), r.timings, r.metrics);
     } else {
-        let r = Solver::new(&g.positions, &g.faces, &product.with_max_iterations(5).with_tolerance(0.0).with_max_restarts(0)).unwrap().solve().unwrap();
+        let r = Solver::new(&g.positions, &g.faces, &product.with_max_iterations(5).with_tolerance(0.0).with_max_restarts(0))
+            .unwrap()
+            .solve()
+            .unwrap();
         println!("solver {:.3} s {:?}", t.elapsed().as_secs_f64(), r.timings);
     }
 }

@@ -61,7 +61,9 @@ fn main() {
     nd_order(pos, &topo.ring_offsets, &topo.ring_vertices, (1..nv as u32).collect(), &mut side, &mut order);
     let fwd: Vec<usize> = order.iter().map(|&v| v as usize - 1).collect();
     let mut inv = vec![0usize; nv - 1];
-    for (k, &v) in fwd.iter().enumerate() { inv[v] = k; }
+    for (k, &v) in fwd.iter().enumerate() {
+        inv[v] = k;
+    }
     lap("nested dissection order");
     let a = arappp_core::factor::sparse_matrix(nv - 1, &sym).unwrap();
     use faer::sparse::linalg::cholesky::*;
@@ -71,7 +73,19 @@ fn main() {
         let sym_c = factorize_symbolic_cholesky(a.symbolic(), faer::Side::Lower, ord, Default::default()).unwrap();
         let ts = t1.elapsed().as_secs_f64();
         let t1 = Instant::now();
-        let _llt = sym_c.factorize_numeric_llt::<f64>(&mut vec![0.0; sym_c.len_val()], a.as_ref(), faer::Side::Lower, Default::default(), faer::Par::Seq, faer::dyn_stack::MemStack::new(&mut faer::dyn_stack::MemBuffer::new(sym_c.factorize_numeric_llt_scratch::<f64>(faer::Par::Seq, Default::default()))), Default::default()).unwrap();
+        let _llt = sym_c
+            .factorize_numeric_llt::<f64>(
+                &mut vec![0.0; sym_c.len_val()],
+                a.as_ref(),
+                faer::Side::Lower,
+                Default::default(),
+                faer::Par::Seq,
+                faer::dyn_stack::MemStack::new(&mut faer::dyn_stack::MemBuffer::new(
+                    sym_c.factorize_numeric_llt_scratch::<f64>(faer::Par::Seq, Default::default()),
+                )),
+                Default::default(),
+            )
+            .unwrap();
         println!("  cholesky {name}: symbolic {ts:.4} s numeric {:.4} s nnz(L) {}", t1.elapsed().as_secs_f64(), sym_c.len_val());
     }
     lap("(cholesky orderings)");
@@ -87,20 +101,35 @@ pub fn nd_order(pos: &[[f64; 3]], off: &[u32], nb: &[u32], verts: Vec<u32>, side
     }
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for &v in &verts { for k in 0..3 { lo[k] = lo[k].min(pos[v as usize][k]); hi[k] = hi[k].max(pos[v as usize][k]); } }
+    for &v in &verts {
+        for k in 0..3 {
+            lo[k] = lo[k].min(pos[v as usize][k]);
+            hi[k] = hi[k].max(pos[v as usize][k]);
+        }
+    }
     let ax = (0..3).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap();
     let mut vs = verts;
     let mid = vs.len() / 2;
     vs.select_nth_unstable_by(mid, |&a, &b| pos[a as usize][ax].total_cmp(&pos[b as usize][ax]));
-    for (k, &v) in vs.iter().enumerate() { side[v as usize] = if k < mid { 1 } else { 2 }; }
+    for (k, &v) in vs.iter().enumerate() {
+        side[v as usize] = if k < mid { 1 } else { 2 };
+    }
     let (mut a, mut b, mut s) = (Vec::new(), Vec::new(), Vec::new());
     for &v in &vs {
         let sv = side[v as usize];
         // a vertex of side 1 with a neighbour on side 2 goes into the separator
         let cut = sv == 1 && (off[v as usize]..off[v as usize + 1]).any(|k| side[nb[k as usize] as usize] == 2);
-        if cut { s.push(v) } else if sv == 1 { a.push(v) } else { b.push(v) }
+        if cut {
+            s.push(v)
+        } else if sv == 1 {
+            a.push(v)
+        } else {
+            b.push(v)
+        }
     }
-    for &v in &vs { side[v as usize] = 0; }
+    for &v in &vs {
+        side[v as usize] = 0;
+    }
     nd_order(pos, off, nb, a, side, out);
     nd_order(pos, off, nb, b, side, out);
     out.extend(s);

@@ -16,7 +16,10 @@ fn main() {
     let mut paths = Vec::new();
     for d in [dir.clone(), dir.join("real")] {
         let Ok(rd) = std::fs::read_dir(&d) else { continue };
-        let mut ps: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("off" | "obj"))).collect();
+        let mut ps: Vec<PathBuf> = rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("off" | "obj")))
+            .collect();
         ps.sort();
         paths.extend(ps);
     }
@@ -37,7 +40,8 @@ fn main() {
         };
         // Closed: no edge on one face only (Topology::new may reject the whole
         // mesh for a defect that unwrap contains to one island).
-        let mut edges: Vec<(u32, u32)> = m.faces.iter().flat_map(|f| (0..3).map(move |k| (f[k].min(f[(k + 1) % 3]), f[k].max(f[(k + 1) % 3])))).collect();
+        let mut edges: Vec<(u32, u32)> =
+            m.faces.iter().flat_map(|f| (0..3).map(move |k| (f[k].min(f[(k + 1) % 3]), f[k].max(f[(k + 1) % 3])))).collect();
         edges.sort_unstable();
         let closed = edges.chunk_by(|a, b| a == b).all(|c| c.len() != 1);
         let t = Instant::now();
@@ -47,7 +51,13 @@ fn main() {
             Ok(u) => {
                 let tm = u.timings;
                 // No island worked: no figures (zeros would read as a perfect map).
-                let mm = u.metrics.unwrap_or(arappp_core::Metrics { angle: f64::NAN, area: f64::NAN, l2_stretch: f64::NAN, flipped: 0, degenerate: 0 });
+                let mm = u.metrics.unwrap_or(arappp_core::Metrics {
+                    angle: f64::NAN,
+                    area: f64::NAN,
+                    l2_stretch: f64::NAN,
+                    flipped: 0,
+                    degenerate: 0,
+                });
                 let failed = u.islands.iter().filter(|i| i.error.is_some()).count();
                 for i in u.islands.iter().filter_map(|i| i.error.as_ref()) {
                     eprintln!("{name}: {i}");

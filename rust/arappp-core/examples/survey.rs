@@ -28,10 +28,21 @@ fn main() {
 
 fn shared() {
     let names = [
-        ("nefertiti.off", None), ("three_peaks.off", None), ("mushroom.off", None), ("camel_b.obj", None),
-        ("bump-domain.obj", None), ("camelhead.off", None), ("face.obj", None), ("pig.off", None), ("head.off", None),
-        ("holes.off", None), ("lion.off", Some("lion.selection.txt")), ("blob.off", None),
-        ("blob-closed.off", Some("blob.selection.txt")), ("blob-closed.off", None), ("triceratops.off", None),
+        ("nefertiti.off", None),
+        ("three_peaks.off", None),
+        ("mushroom.off", None),
+        ("camel_b.obj", None),
+        ("bump-domain.obj", None),
+        ("camelhead.off", None),
+        ("face.obj", None),
+        ("pig.off", None),
+        ("head.off", None),
+        ("holes.off", None),
+        ("lion.off", Some("lion.selection.txt")),
+        ("blob.off", None),
+        ("blob-closed.off", Some("blob.selection.txt")),
+        ("blob-closed.off", None),
+        ("triceratops.off", None),
     ];
     println!("| mesh | seams | islands | failed | auto-cut edges | flipped | L2 | area | angle | s |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
@@ -39,7 +50,8 @@ fn shared() {
         let Some(path) = shared_mesh(name) else { continue };
         let m = read_mesh(&path).expect("readable mesh");
         let seams = sel.and_then(shared_mesh).map(|s| read_seams(&s).expect("readable seams")).unwrap_or_default();
-        let u = unwrap(&m.positions, &m.faces, &seams, &[], &Options::default().with_auto_cut(true).with_no_flip(true)).expect("valid input");
+        let u =
+            unwrap(&m.positions, &m.faces, &seams, &[], &Options::default().with_auto_cut(true).with_no_flip(true)).expect("valid input");
         let failed = u.islands.iter().filter(|r| r.error.is_some()).count();
         let cut: usize = u.islands.iter().map(|r| r.auto_seams.len()).sum();
         // No island unwrapped: no figures (zeros would read as a perfect map).
@@ -49,7 +61,13 @@ fn shared() {
         };
         println!(
             "| {name} | {} | {} | {failed} | {cut} | {} | {:.3} | {:.3} | {:.3} | {:.2} |",
-            seams.len(), u.islands.len(), g.flipped, g.l2_stretch, g.area, g.angle, u.timings.total
+            seams.len(),
+            u.islands.len(),
+            g.flipped,
+            g.l2_stretch,
+            g.area,
+            g.angle,
+            u.timings.total
         );
     }
 }
@@ -71,7 +89,14 @@ fn cuts(name: &str) {
                     let g = distortion_per_vertex(&pos, &cut.faces, &r.uv).expect("metrics");
                     println!(
                         "| {frac} | {} | {} | {:.2} | {no_flip} | {} | {:.3} | {:.3} | {:.3} | {:.2} |",
-                        graph.tips.len(), graph.edges.len(), graph.length, g.flipped, g.l2_stretch, g.area, g.angle, t0.elapsed().as_secs_f64()
+                        graph.tips.len(),
+                        graph.edges.len(),
+                        graph.length,
+                        g.flipped,
+                        g.l2_stretch,
+                        g.area,
+                        g.angle,
+                        t0.elapsed().as_secs_f64()
                     );
                 }
                 Err(e) => println!("| {frac} | {} | | | {no_flip} | error: {e} | | | | |", graph.tips.len()),

@@ -22,9 +22,10 @@ use arappp_core::metrics::distortion_per_vertex;
 use arappp_core::{arappp, Holes, Metrics, Options, Solver, Topology};
 
 fn main() {
-    let dir: PathBuf = std::env::args().nth(1).map(PathBuf::from).unwrap_or_else(|| {
-        [env!("CARGO_MANIFEST_DIR"), "..", "..", "..", "shared", "meshes"].iter().collect()
-    });
+    let dir: PathBuf = std::env::args()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| [env!("CARGO_MANIFEST_DIR"), "..", "..", "..", "shared", "meshes"].iter().collect());
     if !dir.exists() {
         eprintln!("mesh directory {} not found; pass it as the first argument", dir.display());
         std::process::exit(1);
@@ -49,7 +50,15 @@ fn main() {
         let gap = plus_init.iter().zip(&arap_init).map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1])).fold(0.0, f64::max);
         assert!(gap < 1e-9, "{name}: ARAP and ARAP++ start from different maps (max gap {gap})");
         let m0 = distortion_per_vertex(&pos, &faces, &plus_init).unwrap();
-        println!("| {name} | {} | {} | initial map | 0 | {:.3} | {:.3} | {:.3} | {} | |", pos.len(), faces.len(), m0.angle, m0.area, m0.l2_stretch, m0.flipped);
+        println!(
+            "| {name} | {} | {} | initial map | 0 | {:.3} | {:.3} | {:.3} | {} | |",
+            pos.len(),
+            faces.len(),
+            m0.angle,
+            m0.area,
+            m0.l2_stretch,
+            m0.flipped
+        );
         for method in ["ARAP", "ARAP++"] {
             for k in 1..=3 {
                 let opts = Options::default().with_max_iterations(k).with_tolerance(0.0).with_max_restarts(0);
@@ -58,14 +67,25 @@ fn main() {
                 for _ in 0..3 {
                     let t = Instant::now();
                     // ARAP from the same start as ARAP++, not from its own (LSCM) default.
-                    let r = if method == "ARAP" { Arap::new(&pos, &faces, &opts).and_then(|a| a.solve_from(&arap_initial_map(&pos, &faces)?)) } else { arappp(&pos, &faces, &opts) }.unwrap();
+                    let r = if method == "ARAP" {
+                        Arap::new(&pos, &faces, &opts).and_then(|a| a.solve_from(&arap_initial_map(&pos, &faces)?))
+                    } else {
+                        arappp(&pos, &faces, &opts)
+                    }
+                    .unwrap();
                     best = best.min(t.elapsed().as_secs_f64());
                     assert_eq!(r.history.len(), k + 1);
                     metrics = r.metrics;
                 }
                 println!(
                     "| {name} | {} | {} | {method} | {k} | {:.3} | {:.3} | {:.3} | {} | {:.4} |",
-                    pos.len(), faces.len(), metrics.angle, metrics.area, metrics.l2_stretch, metrics.flipped, best
+                    pos.len(),
+                    faces.len(),
+                    metrics.angle,
+                    metrics.area,
+                    metrics.l2_stretch,
+                    metrics.flipped,
+                    best
                 );
             }
         }
@@ -81,7 +101,12 @@ fn main() {
         let row = |method: &str, m: &Metrics, iterations: String, seconds: f64| {
             println!(
                 "| {name} | {} | {} | {loops} | {method} | {:.3} | {:.3} | {:.3} | {} | {iterations} | {seconds:.3} |",
-                pos.len(), faces.len(), m.angle, m.area, m.l2_stretch, m.flipped
+                pos.len(),
+                faces.len(),
+                m.angle,
+                m.area,
+                m.l2_stretch,
+                m.flipped
             )
         };
         let t = Instant::now();

@@ -97,7 +97,10 @@ fn run() -> Result<(), String> {
     println!("{:>4} {:>10} {:>10} {:>10} {:>8} {:>6} {:>14}", "iter", "angle", "area", "L2", "flipped", "degen", "energy W");
     for h in &history {
         let m = h.metrics;
-        println!("{:>4} {:>10.5} {:>10.5} {:>10.5} {:>8} {:>6} {:>14.6e}", h.iteration, m.angle, m.area, m.l2_stretch, m.flipped, m.degenerate, h.energy);
+        println!(
+            "{:>4} {:>10.5} {:>10.5} {:>10.5} {:>8} {:>6} {:>14.6e}",
+            h.iteration, m.angle, m.area, m.l2_stretch, m.flipped, m.degenerate, h.energy
+        );
     }
     // The first factorization runs inside the set-up, beside the start map,
     // and islands run in parallel: the phases overlap, so the wall time can be

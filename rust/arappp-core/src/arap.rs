@@ -260,9 +260,8 @@ impl Arap {
         crate::factor::sequential_faer();
         let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(free, free, &triplets)
             .map_err(|e| MeshError::Factorization(format!("ARAP Laplacian assembly: {e:?}")))?;
-        let llt = matrix
-            .sp_cholesky(Side::Lower)
-            .map_err(|e| MeshError::Factorization(format!("ARAP cotan Laplacian (Cholesky): {e:?}")))?;
+        let llt =
+            matrix.sp_cholesky(Side::Lower).map_err(|e| MeshError::Factorization(format!("ARAP cotan Laplacian (Cholesky): {e:?}")))?;
         let factor_seconds = factor_start.elapsed().as_secs_f64();
         Ok(Arap {
             positions: positions.to_vec(),
@@ -317,11 +316,7 @@ impl Arap {
     pub fn solve_from(&self, initial_uv: &[[f64; 2]]) -> Result<DiskResult, MeshError> {
         let n = self.positions.len();
         if initial_uv.len() != n {
-            return Err(MeshError::ShapeMismatch(format!(
-                "initial map has {} UVs for {} vertices",
-                initial_uv.len(),
-                n
-            )));
+            return Err(MeshError::ShapeMismatch(format!("initial map has {} UVs for {} vertices", initial_uv.len(), n)));
         }
         if let Some(v) = initial_uv.iter().position(|p| !(p[0].is_finite() && p[1].is_finite())) {
             return Err(MeshError::NonFiniteResult { vertex: v as u32 });

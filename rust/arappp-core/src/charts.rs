@@ -244,7 +244,14 @@ impl Groups {
 /// proxy to its region's mean normal. Regions grow over `neighbours`, so both
 /// halves are connected. Returns the faces of the second half; empty when the
 /// chart cannot be split (a single face).
-fn split_by_normals(chart: &[u32], normals: &[[f64; 3]], areas: &[f64], neighbours: &[[Option<u32>; 3]], label: &[u32], groups: &Groups) -> Vec<u32> {
+fn split_by_normals(
+    chart: &[u32],
+    normals: &[[f64; 3]],
+    areas: &[f64],
+    neighbours: &[[Option<u32>; 3]],
+    label: &[u32],
+    groups: &Groups,
+) -> Vec<u32> {
     if chart.len() < 2 {
         return Vec::new();
     }
@@ -298,9 +305,7 @@ fn split_by_normals(chart: &[u32], normals: &[[f64; 3]], areas: &[f64], neighbou
             }
             let p = normalized(sum);
             proxies[r as usize] = p;
-            let best = members
-                .min_by(|a, b| (cost(**a, p), **a).partial_cmp(&(cost(**b, p), **b)).unwrap())
-                .copied();
+            let best = members.min_by(|a, b| (cost(**a, p), **a).partial_cmp(&(cost(**b, p), **b)).unwrap()).copied();
             if let Some(best) = best {
                 if best != seeds[r as usize] {
                     seeds[r as usize] = best;
@@ -347,9 +352,7 @@ fn chart_passes(report: &IslandReport, uv: &[[[f64; 2]; 3]], faces: &[[u32; 3]],
 /// Whether a chart's plain map folds some faces but meets the bound in
 /// every other respect, so that the flip-free strategy may make it pass.
 fn folds_but_meets_bound(report: &IslandReport, bound: &ChartBound) -> bool {
-    report.metrics.is_some_and(|m| {
-        m.flipped > 0 && m.l2_stretch <= bound.l2_stretch && bound.area.is_none_or(|a| m.area <= a)
-    })
+    report.metrics.is_some_and(|m| m.flipped > 0 && m.l2_stretch <= bound.l2_stretch && bound.area.is_none_or(|a| m.area <= a))
 }
 
 /// Unwraps the faces `active` (input ids) as charts: one core [`unwrap`] of
@@ -488,7 +491,8 @@ impl Search<'_> {
             if !refold.is_empty() {
                 refold.sort_unstable();
                 let seams = border_seams(self.faces, &self.label, self.user_seams);
-                let reports = solve_charts(self.positions, self.faces, &refold, &seams, self.pins, self.options, &mut self.uv, &mut self.duplicates)?;
+                let reports =
+                    solve_charts(self.positions, self.faces, &refold, &seams, self.pins, self.options, &mut self.uv, &mut self.duplicates)?;
                 self.add_timings(&reports);
                 for report in reports {
                     self.judge(report, &mut next_active);
@@ -799,7 +803,12 @@ pub fn unwrap_charts(
         Some(distortion(positions, &ok_faces, &ok_uv)?)
     };
     let failed = charts.iter().filter(|(_, passes)| !passes).count();
-    let history = charts.iter().filter(|(r, _)| r.error.is_none()).max_by_key(|(r, _)| r.faces.len()).map(|(r, _)| r.history.clone()).unwrap_or_default();
+    let history = charts
+        .iter()
+        .filter(|(r, _)| r.error.is_none())
+        .max_by_key(|(r, _)| r.faces.len())
+        .map(|(r, _)| r.history.clone())
+        .unwrap_or_default();
     let mut timings = search.timings;
     timings.total = start.elapsed().as_secs_f64();
     let islands = charts.into_iter().map(|(r, _)| r).collect();

@@ -203,7 +203,12 @@ pub fn auto_cut(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology)
 }
 
 /// [`auto_cut`] with explicit [`CutParams`].
-pub fn auto_cut_with(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology, params: &CutParams) -> Result<(CutMesh, CutGraph), String> {
+pub fn auto_cut_with(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    params: &CutParams,
+) -> Result<(CutMesh, CutGraph), String> {
     let graph = cut_graph_with(positions, faces, topology, params);
     let cut = cut_along_seams(positions.len(), faces, &graph.edges).map_err(|e| e.to_string())?;
     let cut_topology = Topology::new(cut.vertex_count(), &cut.faces).map_err(|e| e.to_string())?;
@@ -242,9 +247,8 @@ fn tips(positions: &[[f64; 3]], faces: &[[u32; 3]], edges: &EdgeTable, defect: &
         })
         .collect();
     let mut ball = BallSearch::new(edges.vertex_count());
-    let curvature: Vec<f64> = (0..v_real as u32)
-        .map(|v| ball.within(edges, &length, v, radius).iter().map(|&u| defect[u as usize]).sum())
-        .collect();
+    let curvature: Vec<f64> =
+        (0..v_real as u32).map(|v| ball.within(edges, &length, v, radius).iter().map(|&u| defect[u as usize]).sum()).collect();
     let mut order: Vec<u32> = (0..v_real as u32).collect();
     order.sort_by(|&a, &b| curvature[b as usize].total_cmp(&curvature[a as usize]));
     let best = curvature[order[0] as usize];

@@ -10,10 +10,10 @@
 use crate::error::MeshError;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::reborrow::ReborrowMut;
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, SymbolicLu};
 use faer::sparse::{SparseColMat, Triplet};
-use faer::reborrow::ReborrowMut;
 use faer::{Conj, MatMut, Par, Side};
 
 /// faer's rayon-parallel sparse triangular solves were 10× slower than
@@ -77,11 +77,20 @@ impl Factorization {
     pub fn cholesky(n: usize, triplets: &[Triplet<usize, usize, f64>]) -> Result<Factorization, MeshError> {
         let a = sparse_matrix(n, triplets)?;
         let err = |e: &dyn std::fmt::Debug| MeshError::Factorization(format!("Cholesky: {e:?}"));
-        let symbolic = factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| err(&e))?;
+        let symbolic =
+            factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| err(&e))?;
         let mut values = vec![0.0; symbolic.len_val()];
         let mut scratch = buffer(symbolic.factorize_numeric_llt_scratch::<f64>(PAR, Default::default()))?;
         symbolic
-            .factorize_numeric_llt(&mut values, a.as_ref(), Side::Lower, LltRegularization::default(), PAR, MemStack::new(&mut scratch), Default::default())
+            .factorize_numeric_llt(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                PAR,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
             .map_err(|e| err(&e))?;
         let workspace = buffer(symbolic.solve_in_place_scratch::<f64>(RHS_COLUMNS, PAR))?;
         Ok(Factorization { kind: Kind::Llt { symbolic, values }, n, workspace })
@@ -141,7 +150,8 @@ impl PatternCholesky {
     /// Symbolic analysis of the lower triangle of `pattern` (n×n).
     pub fn new(pattern: faer::sparse::SymbolicSparseColMatRef<'_, usize>) -> Result<PatternCholesky, MeshError> {
         let err = |e: &dyn std::fmt::Debug| MeshError::Factorization(format!("Cholesky: {e:?}"));
-        let symbolic = factorize_symbolic_cholesky(pattern, Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| err(&e))?;
+        let symbolic =
+            factorize_symbolic_cholesky(pattern, Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| err(&e))?;
         let values = vec![0.0; symbolic.len_val()];
         let factor_scratch = buffer(symbolic.factorize_numeric_llt_scratch::<f64>(PAR, Default::default()))?;
         let solve_scratch = buffer(symbolic.solve_in_place_scratch::<f64>(1, PAR))?;
@@ -151,7 +161,15 @@ impl PatternCholesky {
     /// Numeric factorization of `a`, which must have the pattern given to [`PatternCholesky::new`].
     pub fn refactor(&mut self, a: faer::sparse::SparseColMatRef<'_, usize, f64>) -> Result<(), MeshError> {
         self.symbolic
-            .factorize_numeric_llt(&mut self.values, a, Side::Lower, LltRegularization::default(), PAR, MemStack::new(&mut self.factor_scratch), Default::default())
+            .factorize_numeric_llt(
+                &mut self.values,
+                a,
+                Side::Lower,
+                LltRegularization::default(),
+                PAR,
+                MemStack::new(&mut self.factor_scratch),
+                Default::default(),
+            )
             .map(|_| ())
             .map_err(|e| MeshError::Factorization(format!("Cholesky: {e:?}")))
     }

@@ -44,7 +44,13 @@ pub struct RingGeometry {
 
 #[inline]
 fn corner_of(face: &[u32; 3], v: u32) -> usize {
-    if face[0] == v { 0 } else if face[1] == v { 1 } else { 2 }
+    if face[0] == v {
+        0
+    } else if face[1] == v {
+        1
+    } else {
+        2
+    }
 }
 
 impl RingGeometry {

@@ -104,10 +104,12 @@ pub fn sphere_cap(n: usize, half_angle: f64) -> Generated {
         .faces
         .iter()
         .copied()
-        .filter(|f| f.iter().all(|&v| {
-            let p = g.positions[v as usize];
-            (p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2) <= 0.25 + 1e-12
-        }))
+        .filter(|f| {
+            f.iter().all(|&v| {
+                let p = g.positions[v as usize];
+                (p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2) <= 0.25 + 1e-12
+            })
+        })
         .collect();
     let mut m = compact(&g.positions, &keep);
     for p in m.positions.iter_mut() {

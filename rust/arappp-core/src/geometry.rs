@@ -41,11 +41,7 @@ pub fn mollify(lengths: &mut [[f64; 3]]) -> f64 {
     let delta = MOLLIFY_DELTA * mean.max(f64::MIN_POSITIVE);
     let eps = lengths
         .iter()
-        .map(|l| {
-            (0..3)
-                .map(|c| delta - (l[(c + 1) % 3] + l[(c + 2) % 3] - l[c]))
-                .fold(0.0f64, f64::max)
-        })
+        .map(|l| (0..3).map(|c| delta - (l[(c + 1) % 3] + l[(c + 2) % 3] - l[c])).fold(0.0f64, f64::max))
         .fold(0.0f64, f64::max);
     if eps > 0.0 {
         for l in lengths.iter_mut() {
@@ -108,8 +104,5 @@ pub fn angle_defects(vertex_count: usize, faces: &[[u32; 3]], angles: &[[f64; 3]
             sum[face[c] as usize] += angles[f][c];
         }
     }
-    sum.iter()
-        .zip(is_boundary)
-        .map(|(&s, &b)| if b { 0.0 } else { 2.0 * std::f64::consts::PI - s })
-        .collect()
+    sum.iter().zip(is_boundary).map(|(&s, &b)| if b { 0.0 } else { 2.0 * std::f64::consts::PI - s }).collect()
 }

@@ -208,7 +208,8 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
         Some(v) if (v as usize) < n => (vec![v], 1),
         Some(v) => return Err(MeshError::InvalidFixedVertex { vertex: v }),
         None => {
-            let c: Vec<u32> = probe.as_ref().expect("probe").fixed_vertex_candidates().iter().copied().filter(|&v| !filled.is_virtual(v)).collect();
+            let c: Vec<u32> =
+                probe.as_ref().expect("probe").fixed_vertex_candidates().iter().copied().filter(|&v| !filled.is_virtual(v)).collect();
             if c.is_empty() {
                 // Every interior candidate was virtual: fall back to any input vertex.
                 (vec![0], 1)

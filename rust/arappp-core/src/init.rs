@@ -16,13 +16,7 @@ use std::f64::consts::PI;
 /// rows are used); `outer` is the boundary loop to put on the circle,
 /// counter-clockwise; the circle's radius makes its area equal `area`, the 3D
 /// surface area, so that UV and surface areas start comparable.
-pub fn initial_map(
-    topo: &Topology,
-    positions: &[[f64; 3]],
-    weights: &[f64],
-    outer: &[u32],
-    area: f64,
-) -> Result<Vec<[f64; 2]>, MeshError> {
+pub fn initial_map(topo: &Topology, positions: &[[f64; 3]], weights: &[f64], outer: &[u32], area: f64) -> Result<Vec<[f64; 2]>, MeshError> {
     convex_combination_map(topo, positions, weights, None, outer, area)
 }
 

@@ -46,15 +46,18 @@ pub fn parse_obj(text: &str) -> Result<MeshData, String> {
         let mut it = raw.split_whitespace();
         match it.next() {
             Some("v") => {
-                let c: Vec<f64> = it.take(3).map(|t| t.parse::<f64>()).collect::<Result<_, _>>()
-                    .map_err(|_| format!("line {line}: bad vertex"))?;
+                let c: Vec<f64> =
+                    it.take(3).map(|t| t.parse::<f64>()).collect::<Result<_, _>>().map_err(|_| format!("line {line}: bad vertex"))?;
                 if c.len() != 3 {
                     return Err(format!("line {line}: vertex needs 3 coordinates"));
                 }
                 positions.push([c[0], c[1], c[2]]);
             }
             Some("vt") => {
-                let c: Vec<f64> = it.take(2).map(|t| t.parse::<f64>()).collect::<Result<_, _>>()
+                let c: Vec<f64> = it
+                    .take(2)
+                    .map(|t| t.parse::<f64>())
+                    .collect::<Result<_, _>>()
                     .map_err(|_| format!("line {line}: bad texture coordinate"))?;
                 if c.len() != 2 {
                     return Err(format!("line {line}: vt needs 2 coordinates"));
@@ -103,8 +106,11 @@ pub fn parse_off(text: &str) -> Result<MeshData, String> {
         return Err("not an OFF file".into());
     };
     let mut num = |what: &str| -> Result<f64, String> {
-        tokens.next().ok_or(format!("unexpected end of file reading {what}"))?
-            .parse::<f64>().map_err(|_| format!("bad number reading {what}"))
+        tokens
+            .next()
+            .ok_or(format!("unexpected end of file reading {what}"))?
+            .parse::<f64>()
+            .map_err(|_| format!("bad number reading {what}"))
     };
     let nv: usize = first_count.parse().map_err(|_| "bad vertex count")?;
     let nf = num("face count")? as usize;
@@ -151,7 +157,10 @@ pub fn write_obj(path: &Path, positions: &[[f64; 3]], faces: &[[u32; 3]], corner
 pub fn read_seams(path: &Path) -> Result<Vec<[u32; 2]>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let line = text.lines().nth(2).unwrap_or("");
-    let ids: Vec<u32> = line.split_whitespace().map(|t| t.parse::<u32>()).collect::<Result<_, _>>()
+    let ids: Vec<u32> = line
+        .split_whitespace()
+        .map(|t| t.parse::<u32>())
+        .collect::<Result<_, _>>()
         .map_err(|_| format!("{}: bad seam index", path.display()))?;
     if ids.len() % 2 != 0 {
         return Err(format!("{}: odd number of seam vertex ids", path.display()));

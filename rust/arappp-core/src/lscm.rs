@@ -95,11 +95,7 @@ impl Lscm {
     ///   boundary vertices farthest apart ([`lscm_pins`]) and places them at
     ///   `(0, 0)` and `(d, 0)`, `d` their 3D distance, so the map has about
     ///   the scale of the surface.
-    pub fn new(
-        positions: &[[f64; 3]],
-        faces: &[[u32; 3]],
-        pins: Option<[(u32, [f64; 2]); 2]>,
-    ) -> Result<Lscm, MeshError> {
+    pub fn new(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: Option<[(u32, [f64; 2]); 2]>) -> Result<Lscm, MeshError> {
         let start = Instant::now();
         check_positions(positions)?;
         let topology = Topology::new(positions.len(), faces)?;
@@ -112,10 +108,7 @@ impl Lscm {
                     }
                 }
                 if p[0].0 == p[1].0 {
-                    return Err(MeshError::InvalidOption(format!(
-                        "LSCM needs two distinct pinned vertices, got {} twice",
-                        p[0].0
-                    )));
+                    return Err(MeshError::InvalidOption(format!("LSCM needs two distinct pinned vertices, got {} twice", p[0].0)));
                 }
                 if p[0].1 == p[1].1 {
                     return Err(MeshError::InvalidOption(format!(
@@ -134,12 +127,7 @@ impl Lscm {
         Self::assemble(positions, faces, pins, start)
     }
 
-    fn assemble(
-        positions: &[[f64; 3]],
-        faces: &[[u32; 3]],
-        pins: [(u32, [f64; 2]); 2],
-        start: Instant,
-    ) -> Result<Lscm, MeshError> {
+    fn assemble(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: [(u32, [f64; 2]); 2], start: Instant) -> Result<Lscm, MeshError> {
         let n = positions.len();
         let pin_vertices = [pins[0].0, pins[1].0];
         let mut free_index = vec![u32::MAX; n];
@@ -166,14 +154,7 @@ impl Lscm {
         for (t, face) in faces.iter().enumerate() {
             let block = residual_normal_block(&rows[t], &flat[t]);
             // Column layout of `block`: u_a u_b u_c v_a v_b v_c.
-            let dofs: [Dof; 6] = [
-                dof(face[0], 0),
-                dof(face[1], 0),
-                dof(face[2], 0),
-                dof(face[0], 1),
-                dof(face[1], 1),
-                dof(face[2], 1),
-            ];
+            let dofs: [Dof; 6] = [dof(face[0], 0), dof(face[1], 0), dof(face[2], 0), dof(face[0], 1), dof(face[1], 1), dof(face[2], 1)];
             for r in 0..6 {
                 let Dof::Free(row) = dofs[r] else { continue };
                 for c in 0..6 {
@@ -196,9 +177,8 @@ impl Lscm {
         crate::factor::sequential_faer();
         let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(2 * free, 2 * free, &triplets)
             .map_err(|e| MeshError::Factorization(format!("LSCM matrix assembly: {e:?}")))?;
-        let llt = matrix
-            .sp_cholesky(Side::Lower)
-            .map_err(|e| MeshError::Factorization(format!("LSCM normal equations (Cholesky): {e:?}")))?;
+        let llt =
+            matrix.sp_cholesky(Side::Lower).map_err(|e| MeshError::Factorization(format!("LSCM normal equations (Cholesky): {e:?}")))?;
         let factor_seconds = factor_start.elapsed().as_secs_f64();
 
         Ok(Lscm {
@@ -261,11 +241,7 @@ impl Lscm {
 }
 
 /// One-shot LSCM: [`Lscm::new`] then [`Lscm::solve`]. Per-vertex UVs (V×2).
-pub fn lscm(
-    positions: &[[f64; 3]],
-    faces: &[[u32; 3]],
-    pins: Option<[(u32, [f64; 2]); 2]>,
-) -> Result<LscmResult, MeshError> {
+pub fn lscm(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: Option<[(u32, [f64; 2]); 2]>) -> Result<LscmResult, MeshError> {
     Lscm::new(positions, faces, pins)?.solve(None)
 }
 

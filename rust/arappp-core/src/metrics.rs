@@ -16,7 +16,12 @@ const REDUCE_CHUNK: usize = 4096;
 /// scheduling: fixed chunks summed in parallel, then the chunk sums in order.
 /// Floating-point sums then come out bit-identical on every run, so the
 /// solver's termination and restart decisions are reproducible.
-pub(crate) fn ordered_reduce<T: Send + Sync + Copy>(n: usize, identity: T, item: impl Fn(usize) -> T + Sync, add: impl Fn(T, T) -> T + Sync) -> T {
+pub(crate) fn ordered_reduce<T: Send + Sync + Copy>(
+    n: usize,
+    identity: T,
+    item: impl Fn(usize) -> T + Sync,
+    add: impl Fn(T, T) -> T + Sync,
+) -> T {
     let chunks: Vec<T> = (0..n.div_ceil(REDUCE_CHUNK))
         .into_par_iter()
         .map(|c| (c * REDUCE_CHUNK..((c + 1) * REDUCE_CHUNK).min(n)).fold(identity, |acc, i| add(acc, item(i))))

@@ -93,10 +93,7 @@ fn triangle_first_collapse(face: [u32; 3], uv0: &[[f64; 2]], uv1: &[[f64; 2]]) -
 /// degenerate face gives 0.
 pub fn max_injective_step(faces: &[[u32; 3]], uv0: &[[f64; 2]], uv1: &[[f64; 2]]) -> f64 {
     assert_eq!(uv0.len(), uv1.len(), "max_injective_step: uv0 and uv1 must have the same length");
-    let first = faces
-        .par_iter()
-        .map(|&f| triangle_first_collapse(f, uv0, uv1))
-        .reduce(|| f64::INFINITY, f64::min);
+    let first = faces.par_iter().map(|&f| triangle_first_collapse(f, uv0, uv1)).reduce(|| f64::INFINITY, f64::min);
     (STEP_SAFETY * first).min(1.0)
 }
 
@@ -107,17 +104,18 @@ pub fn signed_area_min(faces: &[[u32; 3]], uv: &[[f64; 2]]) -> f64 {
         .par_iter()
         .map(|f| {
             let s = signed_area2(uv[f[0] as usize], uv[f[1] as usize], uv[f[2] as usize]);
-            if s.is_nan() { f64::NEG_INFINITY } else { s }
+            if s.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                s
+            }
         })
         .reduce(|| f64::INFINITY, f64::min)
 }
 
 /// `uv0 + α·(uv1 − uv0)`, #V×2.
 pub(crate) fn lerp_map(uv0: &[[f64; 2]], uv1: &[[f64; 2]], alpha: f64) -> Vec<[f64; 2]> {
-    uv0.iter()
-        .zip(uv1)
-        .map(|(p, q)| [p[0] + alpha * (q[0] - p[0]), p[1] + alpha * (q[1] - p[1])])
-        .collect()
+    uv0.iter().zip(uv1).map(|(p, q)| [p[0] + alpha * (q[0] - p[0]), p[1] + alpha * (q[1] - p[1])]).collect()
 }
 
 // ------------------------------------------------------------------ strategy
@@ -287,7 +285,13 @@ impl Pool<'_> {
 /// [`max_injective_step`]; once [`STALL_COUNT`] steps fell below
 /// [`STALL_STEP`] it refuses further steps, the map stops changing and the
 /// solver's tolerance test ends the run. Returns the run and whether it stalled.
-fn guarded_iterations(solver: &mut Solver, faces: &[[u32; 3]], start: &[[f64; 2]], iterations: usize, steps: &mut Vec<f64>) -> Result<(DiskResult, bool), MeshError> {
+fn guarded_iterations(
+    solver: &mut Solver,
+    faces: &[[u32; 3]],
+    start: &[[f64; 2]],
+    iterations: usize,
+    steps: &mut Vec<f64>,
+) -> Result<(DiskResult, bool), MeshError> {
     let log = Mutex::new(Vec::new());
     let stalled = |log: &[f64]| log.iter().filter(|&&a| a < STALL_STEP).count() >= STALL_COUNT;
     let guard = |prev: &[[f64; 2]], next: &[[f64; 2]]| -> f64 {
@@ -324,7 +328,10 @@ fn polished(
     // The polish minimises its own energy; the history reports ARAP++'s W of the polished map.
     let energy = solver.energy(&uv);
     history.push(IterationRecord { iteration: history.len(), metrics, energy });
-    Ok(Some((DiskResult { uv, metrics, history, fixed_vertex: start.fixed_vertex, restarts: start.restarts, timings: Default::default() }, report)))
+    Ok(Some((
+        DiskResult { uv, metrics, history, fixed_vertex: start.fixed_vertex, restarts: start.restarts, timings: Default::default() },
+        report,
+    )))
 }
 
 /// A no-flip ARAP++ map of a disk-topology mesh (`positions` V×3, `faces`
@@ -357,11 +364,24 @@ fn polished(
 /// is flip-free by Tutte's theorem, so there is always a start; if floating
 /// point broke even that, the error says so. The polish holds pinned
 /// vertices where its start had them.
-pub fn no_flip(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options, parts: &NoFlipOptions) -> Result<NoFlip, MeshError> {
+pub fn no_flip(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    pins: &[Pin],
+    options: &Options,
+    parts: &NoFlipOptions,
+) -> Result<NoFlip, MeshError> {
     no_flip_with_topology(positions, faces, None, pins, options, parts)
 }
 
-fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: Option<crate::Topology>, pins: &[Pin], options: &Options, parts: &NoFlipOptions) -> Result<NoFlip, MeshError> {
+fn no_flip_with_topology(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: Option<crate::Topology>,
+    pins: &[Pin],
+    options: &Options,
+    parts: &NoFlipOptions,
+) -> Result<NoFlip, MeshError> {
     let clock = Instant::now();
     let mut plain_options = options.clone();
     plain_options.no_flip = false;
@@ -457,7 +477,8 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
             // stage that brings tall narrow bumps near the L² target.
             if !plain_valid || !(polish_l2 <= L2_TARGET) || parts.explore {
                 let t = Instant::now();
-                let stretch = PolishOptions { energy: PolishEnergy::Stretch, max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
+                let stretch =
+                    PolishOptions { energy: PolishEnergy::Stretch, max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
                 if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &stretch)? {
                     let seconds = t.elapsed().as_secs_f64();
                     times.stretch_polish += seconds;
@@ -472,7 +493,8 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
                     break;
                 }
                 let t = Instant::now();
-                let options = PolishOptions { energy: PolishEnergy::Blend(blend), max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
+                let options =
+                    PolishOptions { energy: PolishEnergy::Blend(blend), max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
                 if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &options)? {
                     let seconds = t.elapsed().as_secs_f64();
                     times.stretch_polish += seconds;
@@ -507,10 +529,11 @@ fn no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: O
         // initial map could not lay out with positive area.
         let area3 = |f: &[u32; 3]| crate::geometry::area_3d(positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]);
         let total: f64 = faces.iter().map(area3).sum();
-        let face = faces
-            .iter()
-            .position(|f| area3(f) <= 1e-12 * total.max(f64::MIN_POSITIVE))
-            .or_else(|| faces.iter().position(|f| !(crate::geometry::signed_area_2d(init[f[0] as usize], init[f[1] as usize], init[f[2] as usize]) > 0.0)));
+        let face = faces.iter().position(|f| area3(f) <= 1e-12 * total.max(f64::MIN_POSITIVE)).or_else(|| {
+            faces
+                .iter()
+                .position(|f| !(crate::geometry::signed_area_2d(init[f[0] as usize], init[f[1] as usize], init[f[2] as usize]) > 0.0))
+        });
         return Err(MeshError::NoFlipFreeMap {
             face,
             reason: "not even the initial map is valid; the island may consist of zero-area (collinear or coincident) triangles".into(),
@@ -534,7 +557,13 @@ pub fn arappp_no_flip(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], 
     arappp_no_flip_with_topology(positions, faces, None, pins, options)
 }
 
-pub(crate) fn arappp_no_flip_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: Option<crate::Topology>, pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
+pub(crate) fn arappp_no_flip_with_topology(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: Option<crate::Topology>,
+    pins: &[Pin],
+    options: &Options,
+) -> Result<DiskResult, MeshError> {
     let mut parts = NoFlipOptions::default();
     if let Some(theta) = options.stretch_theta {
         parts.thetas = vec![theta];

@@ -153,18 +153,54 @@ impl Default for Options {
 }
 
 impl Options {
-    pub fn with_weights(mut self, w: Weights) -> Self { self.weights = w; self }
-    pub fn with_fitting(mut self, f: Fitting) -> Self { self.fitting = f; self }
-    pub fn with_global_system(mut self, g: GlobalSystem) -> Self { self.global_system = g; self }
-    pub fn with_initial_map(mut self, m: InitialMap) -> Self { self.initial_map = m; self }
-    pub fn with_max_iterations(mut self, n: usize) -> Self { self.max_iterations = n; self }
-    pub fn with_tolerance(mut self, t: f64) -> Self { self.tolerance = t; self }
-    pub fn with_stretch_theta(mut self, theta: Option<f64>) -> Self { self.stretch_theta = theta; self }
-    pub fn with_holes(mut self, h: Holes) -> Self { self.holes = h; self }
-    pub fn with_fixed_vertex(mut self, v: Option<u32>) -> Self { self.fixed_vertex = v; self }
-    pub fn with_max_restarts(mut self, n: usize) -> Self { self.max_restarts = n; self }
-    pub fn with_auto_cut(mut self, on: bool) -> Self { self.auto_cut = on; self }
-    pub fn with_no_flip(mut self, on: bool) -> Self { self.no_flip = on; self }
+    pub fn with_weights(mut self, w: Weights) -> Self {
+        self.weights = w;
+        self
+    }
+    pub fn with_fitting(mut self, f: Fitting) -> Self {
+        self.fitting = f;
+        self
+    }
+    pub fn with_global_system(mut self, g: GlobalSystem) -> Self {
+        self.global_system = g;
+        self
+    }
+    pub fn with_initial_map(mut self, m: InitialMap) -> Self {
+        self.initial_map = m;
+        self
+    }
+    pub fn with_max_iterations(mut self, n: usize) -> Self {
+        self.max_iterations = n;
+        self
+    }
+    pub fn with_tolerance(mut self, t: f64) -> Self {
+        self.tolerance = t;
+        self
+    }
+    pub fn with_stretch_theta(mut self, theta: Option<f64>) -> Self {
+        self.stretch_theta = theta;
+        self
+    }
+    pub fn with_holes(mut self, h: Holes) -> Self {
+        self.holes = h;
+        self
+    }
+    pub fn with_fixed_vertex(mut self, v: Option<u32>) -> Self {
+        self.fixed_vertex = v;
+        self
+    }
+    pub fn with_max_restarts(mut self, n: usize) -> Self {
+        self.max_restarts = n;
+        self
+    }
+    pub fn with_auto_cut(mut self, on: bool) -> Self {
+        self.auto_cut = on;
+        self
+    }
+    pub fn with_no_flip(mut self, on: bool) -> Self {
+        self.no_flip = on;
+        self
+    }
 
     /// Rejects option values no run could use.
     pub fn validate(&self) -> Result<(), MeshError> {

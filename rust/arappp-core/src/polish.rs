@@ -22,10 +22,10 @@
 //! computed once (the pattern never changes, the values do every iteration).
 
 use crate::error::MeshError;
-use crate::geometry::{corner_lengths, mollify, triangle_area};
-use crate::noflip::{lerp_map, max_injective_step, signed_area2};
 use crate::factor::PatternCholesky;
+use crate::geometry::{corner_lengths, mollify, triangle_area};
 use crate::metrics::ordered_reduce;
+use crate::noflip::{lerp_map, max_injective_step, signed_area2};
 use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 use faer::Mat;
 use rayon::prelude::*;
@@ -525,10 +525,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
     for (t, f) in faces.iter().enumerate() {
         let s = signed_area2(uv[f[0] as usize], uv[f[1] as usize], uv[f[2] as usize]);
         if !(s > 0.0) {
-            return Err(MeshError::InvalidOption(format!(
-                "polish needs a flip-free start, but face {t} has signed UV area {}",
-                0.5 * s
-            )));
+            return Err(MeshError::InvalidOption(format!("polish needs a flip-free start, but face {t} has signed UV area {}", 0.5 * s)));
         }
     }
     let rest = rest_triangles(positions, faces);
@@ -576,17 +573,13 @@ pub fn polish_symmetric_dirichlet_with_fixed(
         }
     }
     idx.extend((0..n).map(|i| Pair { row: i, col: i }));
-    let (symbolic, argsort) = SymbolicSparseColMat::<usize>::try_new_from_indices(n, n, &idx)
-        .map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
+    let (symbolic, argsort) =
+        SymbolicSparseColMat::<usize>::try_new_from_indices(n, n, &idx).map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
     let mut cholesky = PatternCholesky::new(symbolic.as_ref())?;
 
     let mut values = vec![0.0; idx.len()];
     for _ in 0..options.max_iterations {
-        let terms: Vec<FaceTerms> = faces
-            .par_iter()
-            .enumerate()
-            .map(|(t, &f)| face_terms(&rest, t, f, uv, method, k))
-            .collect();
+        let terms: Vec<FaceTerms> = faces.par_iter().enumerate().map(|(t, &f)| face_terms(&rest, t, f, uv, method, k)).collect();
         let mut grad = vec![0.0; n];
         let mut rhs = vec![0.0; n];
         let mut diag = vec![0.0; n];
@@ -760,7 +753,12 @@ mod tests {
                 let scale = reference.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs())).max(1.0);
                 for r in 0..4 {
                     for c in 0..4 {
-                        assert!((reference[r][c] - analytic[r][c]).abs() < 1e-7 * scale, "{energy:?} J={j:?} [{r}][{c}]: {} vs {}", reference[r][c], analytic[r][c]);
+                        assert!(
+                            (reference[r][c] - analytic[r][c]).abs() < 1e-7 * scale,
+                            "{energy:?} J={j:?} [{r}][{c}]: {} vs {}",
+                            reference[r][c],
+                            analytic[r][c]
+                        );
                     }
                 }
             }

@@ -156,7 +156,13 @@ impl Solver {
 
     /// [`Solver::with_pins`] reusing `topology` when the caller has already
     /// built it for these faces (building it is ~0.3 s at 1M faces).
-    pub(crate) fn with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: Option<Topology>, pins: &[Pin], options: &Options) -> Result<Solver, MeshError> {
+    pub(crate) fn with_topology(
+        positions: &[[f64; 3]],
+        faces: &[[u32; 3]],
+        topology: Option<Topology>,
+        pins: &[Pin],
+        options: &Options,
+    ) -> Result<Solver, MeshError> {
         let t0 = Instant::now();
         options.validate()?;
         let mut options = options.clone();
@@ -196,7 +202,10 @@ impl Solver {
             || {
                 rayon::join(
                     || crate::weights::ring_weights(options.weights, &topo, &geom, &flat),
-                    || (options.weights != Weights::ShapePreserving).then(|| crate::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat)),
+                    || {
+                        (options.weights != Weights::ShapePreserving)
+                            .then(|| crate::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat))
+                    },
                 )
             },
             || rayon::join(|| twin_slots(&topo), || SurfaceReference::new(positions, faces)),
@@ -230,7 +239,8 @@ impl Solver {
         }
         let total_area: f64 = face_area.iter().sum();
         let defects = angle_defects(topo.vertex_count, faces, &angles, &topo.is_boundary);
-        let symmetric_start = || crate::init::initial_map_symmetric(&topo, positions, &sp_weights, &twin, &topo.boundary_loops[0], total_area);
+        let symmetric_start =
+            || crate::init::initial_map_symmetric(&topo, positions, &sp_weights, &twin, &topo.boundary_loops[0], total_area);
         // Floater's map needs one boundary loop; several take LSCM (§4.5 approach 1).
         let start_map = || -> Result<Vec<[f64; 2]>, MeshError> {
             Ok(if topo.boundary_loops.len() > 1 {
@@ -249,7 +259,8 @@ impl Solver {
                             || crate::lscm::lscm(positions, faces, None).ok().map(|l| l.uv),
                         );
                         let floater = floater?;
-                        let score = |uv: &[[f64; 2]]| (uv.len() == positions.len()).then(|| surface.measure_per_vertex(positions, faces, uv));
+                        let score =
+                            |uv: &[[f64; 2]]| (uv.len() == positions.len()).then(|| surface.measure_per_vertex(positions, faces, uv));
                         match (lscm, score(&floater)) {
                             (Some(l), Some(f)) => match score(&l) {
                                 Some(m) if m.flipped == 0 && m.degenerate == 0 && m.area < f.area => l,
@@ -273,7 +284,8 @@ impl Solver {
             let candidates = fixed_vertex_candidates(&topo, &geom, &defects);
             let first_fixed = fixed_set_of(pins, options, &candidates, topo.vertex_count, 0)?;
             let t = Instant::now();
-            global_phase_for(&topo, &weights, &twin, options.global_system, &first_fixed).map(|g| (g, t.elapsed().as_secs_f64(), candidates))
+            global_phase_for(&topo, &weights, &twin, options.global_system, &first_fixed)
+                .map(|g| (g, t.elapsed().as_secs_f64(), candidates))
         });
         let (init_uv, start_map_seconds) = init_uv?;
         let (global, factor_seconds, candidates) = global?;
@@ -449,37 +461,33 @@ impl Solver {
         let (ring_l, weights, prev) = (&self.ring_l, &self.weights, &self.prev_slot);
         // Per spoke: ω_ij/2 (L_{(i,j,j+1)} + L_{(i,j,j−1)})(p_i − p_j), or the one
         // triangle's L at full weight ω_ij on a boundary spoke (docs/DESIGN.md, "Paper readings").
-        self.slot_rhs
-            .par_iter_mut()
-            .zip(self.slot_energy.par_iter_mut())
-            .enumerate()
-            .for_each(|(s, (c, e))| {
-                let i = sv[s] as usize;
-                let j = topo.ring_vertices[s] as usize;
-                let w = weights[s];
-                let pij = [-flat[s][0], -flat[s][1]];
-                let d = [q[i][0] - q[j][0], q[i][1] - q[j][1]];
-                let has_next = topo.ring_faces[s] != NO_FACE;
-                let has_prev = topo.ring_faces[prev[s] as usize] != NO_FACE;
-                let apply = |m: Mat2| [m[0] * pij[0] + m[1] * pij[1], m[2] * pij[0] + m[3] * pij[1]];
-                let res = |t: [f64; 2]| (d[0] - t[0]).powi(2) + (d[1] - t[1]).powi(2);
-                match (has_next, has_prev) {
-                    (true, true) => {
-                        let (tn, tp) = (apply(ring_l[s]), apply(ring_l[prev[s] as usize]));
-                        *c = [0.5 * w * (tn[0] + tp[0]), 0.5 * w * (tn[1] + tp[1])];
-                        *e = 0.5 * w * (res(tn) + res(tp));
-                    }
-                    (true, false) | (false, true) => {
-                        let t = apply(if has_next { ring_l[s] } else { ring_l[prev[s] as usize] });
-                        *c = [w * t[0], w * t[1]];
-                        *e = w * res(t);
-                    }
-                    (false, false) => {
-                        *c = [0.0; 2];
-                        *e = 0.0;
-                    }
+        self.slot_rhs.par_iter_mut().zip(self.slot_energy.par_iter_mut()).enumerate().for_each(|(s, (c, e))| {
+            let i = sv[s] as usize;
+            let j = topo.ring_vertices[s] as usize;
+            let w = weights[s];
+            let pij = [-flat[s][0], -flat[s][1]];
+            let d = [q[i][0] - q[j][0], q[i][1] - q[j][1]];
+            let has_next = topo.ring_faces[s] != NO_FACE;
+            let has_prev = topo.ring_faces[prev[s] as usize] != NO_FACE;
+            let apply = |m: Mat2| [m[0] * pij[0] + m[1] * pij[1], m[2] * pij[0] + m[3] * pij[1]];
+            let res = |t: [f64; 2]| (d[0] - t[0]).powi(2) + (d[1] - t[1]).powi(2);
+            match (has_next, has_prev) {
+                (true, true) => {
+                    let (tn, tp) = (apply(ring_l[s]), apply(ring_l[prev[s] as usize]));
+                    *c = [0.5 * w * (tn[0] + tp[0]), 0.5 * w * (tn[1] + tp[1])];
+                    *e = 0.5 * w * (res(tn) + res(tp));
                 }
-            });
+                (true, false) | (false, true) => {
+                    let t = apply(if has_next { ring_l[s] } else { ring_l[prev[s] as usize] });
+                    *c = [w * t[0], w * t[1]];
+                    *e = w * res(t);
+                }
+                (false, false) => {
+                    *c = [0.0; 2];
+                    *e = 0.0;
+                }
+            }
+        });
         let (slot_rhs, twin, system) = (&self.slot_rhs, &self.twin, self.options.global_system);
         let offsets = &topo.ring_offsets;
         self.rhs.par_iter_mut().enumerate().for_each(|(i, r)| {
@@ -527,7 +535,11 @@ impl Solver {
                     num += self.slot_area[s] * sigma2;
                     den += self.slot_area[s];
                 }
-                if den > 0.0 && num.is_finite() { (num / den).sqrt() } else { 1.0 }
+                if den > 0.0 && num.is_finite() {
+                    (num / den).sqrt()
+                } else {
+                    1.0
+                }
             })
             .collect()
     }
@@ -543,7 +555,14 @@ impl Solver {
     /// §4.3 / Fig. 5 post-processes. Subtracting the constant (πᵀb/πᵀ1) from
     /// every row first makes the system consistent, so the fixed vertex only
     /// removes the translation. (The symmetric system has π = 1 and Σb = 0.)
-    fn global_phase(&mut self, g: &mut GlobalPhase, q: &mut [[f64; 2]], fixed_uv: &[[f64; 2]], row_scale: Option<&[f64]>, x: &mut Mat<f64>) {
+    fn global_phase(
+        &mut self,
+        g: &mut GlobalPhase,
+        q: &mut [[f64; 2]],
+        fixed_uv: &[[f64; 2]],
+        row_scale: Option<&[f64]>,
+        x: &mut Mat<f64>,
+    ) {
         if let Some(mu) = row_scale {
             // Eq. (7): μ_i^θ multiplies row i's left-hand side; dividing the
             // right-hand side instead keeps the factored matrix unchanged.
@@ -583,7 +602,13 @@ impl Solver {
 
     fn metrics(&self, q: &[[f64; 2]]) -> Metrics {
         if q.len() != self.positions.len() {
-            return Metrics { angle: f64::NAN, area: f64::NAN, l2_stretch: f64::NAN, flipped: self.faces.len(), degenerate: self.faces.len() };
+            return Metrics {
+                angle: f64::NAN,
+                area: f64::NAN,
+                l2_stretch: f64::NAN,
+                flipped: self.faces.len(),
+                degenerate: self.faces.len(),
+            };
         }
         self.surface.measure_per_vertex(&self.positions, &self.faces, q)
     }
@@ -636,12 +661,25 @@ impl Solver {
     /// Runs local/global iterations from `start` with the §4.3 fixed vertex
     /// (or the pins), without restarts. `guard`, if given, scales every step
     /// (the no-flip line search); `theta` applies Eq. (7).
-    pub fn iterate(&mut self, start: &[[f64; 2]], max_iterations: usize, theta: Option<f64>, guard: Option<StepGuard<'_>>) -> Result<DiskResult, MeshError> {
+    pub fn iterate(
+        &mut self,
+        start: &[[f64; 2]],
+        max_iterations: usize,
+        theta: Option<f64>,
+        guard: Option<StepGuard<'_>>,
+    ) -> Result<DiskResult, MeshError> {
         let fixed = self.fixed_set(0)?;
         self.iterate_with_fixed(&fixed, start, max_iterations, theta, guard)
     }
 
-    fn iterate_with_fixed(&mut self, fixed: &[u32], start: &[[f64; 2]], max_iterations: usize, theta: Option<f64>, guard: Option<StepGuard<'_>>) -> Result<DiskResult, MeshError> {
+    fn iterate_with_fixed(
+        &mut self,
+        fixed: &[u32],
+        start: &[[f64; 2]],
+        max_iterations: usize,
+        theta: Option<f64>,
+        guard: Option<StepGuard<'_>>,
+    ) -> Result<DiskResult, MeshError> {
         if start.len() != self.topo.vertex_count {
             return Err(MeshError::ShapeMismatch(format!("start map has {} UVs for {} vertices", start.len(), self.topo.vertex_count)));
         }
@@ -781,8 +819,9 @@ fn global_phase_for(topo: &Topology, weights: &[f64], twin: &[u32], system: Glob
     let mut factor = match system {
         GlobalSystem::Eq6 => Factorization::lu(free.len(), &triplets)?,
         // Negative cotan weights can make the symmetric matrix indefinite: fall back to LU.
-        GlobalSystem::Symmetric | GlobalSystem::Auto => Factorization::cholesky(free.len(), &triplets)
-            .or_else(|_| Factorization::lu(free.len(), &triplets))?,
+        GlobalSystem::Symmetric | GlobalSystem::Auto => {
+            Factorization::cholesky(free.len(), &triplets).or_else(|_| Factorization::lu(free.len(), &triplets))?
+        }
     };
     // πᵀT = 0 with π_f = 1: for the free columns, Aᵀπ' = −(row f of T), one transposed solve.
     let left_null = if fixed.len() == 1 && system == GlobalSystem::Eq6 {
@@ -864,10 +903,14 @@ pub fn fixed_vertex_candidates(topo: &Topology, geom: &RingGeometry, defects: &[
     struct Item(f64, u32);
     impl Eq for Item {}
     impl PartialOrd for Item {
-        fn partial_cmp(&self, o: &Self) -> Option<Ordering> { Some(self.cmp(o)) }
+        fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+            Some(self.cmp(o))
+        }
     }
     impl Ord for Item {
-        fn cmp(&self, o: &Self) -> Ordering { o.0.partial_cmp(&self.0).unwrap_or(Ordering::Equal) }
+        fn cmp(&self, o: &Self) -> Ordering {
+            o.0.partial_cmp(&self.0).unwrap_or(Ordering::Equal)
+        }
     }
     let n = topo.vertex_count;
     let mut dist = vec![f64::INFINITY; n];
@@ -929,7 +972,13 @@ pub fn arappp_with_pins(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin]
 }
 
 /// [`arappp_with_pins`] with the topology of `faces` already built.
-pub(crate) fn arappp_with_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topo: Topology, pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
+pub(crate) fn arappp_with_topology(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topo: Topology,
+    pins: &[Pin],
+    options: &Options,
+) -> Result<DiskResult, MeshError> {
     let loops = topo.boundary_loops.len();
     if loops > 1 {
         if !pins.is_empty() {

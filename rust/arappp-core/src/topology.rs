@@ -107,10 +107,7 @@ impl Topology {
         match self.boundary_loops.len() {
             0 => Err(MeshError::ClosedMesh { genus: self.genus() }),
             1 => self.require_genus_zero(),
-            n => Err(MeshError::MultipleBoundaries {
-                count: n,
-                loop_lengths: self.boundary_loops.iter().map(|l| l.len()).collect(),
-            }),
+            n => Err(MeshError::MultipleBoundaries { count: n, loop_lengths: self.boundary_loops.iter().map(|l| l.len()).collect() }),
         }
     }
 

@@ -279,7 +279,8 @@ fn split_islands(positions: &[[f64; 3]], faces: &[[u32; 3]], seams: &[[u32; 2]])
     let kept_faces: Vec<[u32; 3]> = kept.iter().map(|&f| faces[f as usize]).collect();
     // A seam on an edge that only set-apart faces have is still a valid seam
     // (it is an edge of the input); it has nothing left to cut.
-    let edge_of = |face: &[u32; 3], (a, b): (u32, u32)| (0..3).any(|c| (face[c].min(face[(c + 1) % 3]), face[c].max(face[(c + 1) % 3])) == (a, b));
+    let edge_of =
+        |face: &[u32; 3], (a, b): (u32, u32)| (0..3).any(|c| (face[c].min(face[(c + 1) % 3]), face[c].max(face[(c + 1) % 3])) == (a, b));
     let set_apart: Vec<[u32; 3]> = (0..faces.len()).filter(|&f| is_apart[f]).map(|f| faces[f]).collect();
     let kept_seams: Vec<[u32; 2]> = seams
         .iter()
@@ -436,24 +437,29 @@ fn solve_island(
     // between its holes (reported in `auto_seams`) rather than failed.
     let needs_cut = boundaries == 0 || genus > 0;
     let pinned = (0..island.vertex_count()).any(|v| pin_uv[island.original_vertex[v] as usize].is_some());
-    let recut: Option<CutMesh> = if !needs_cut && boundaries > 1 && pinned {
-        let (cut, graph) = hole_cut(positions, &island.faces, &topology)
-            .map_err(|reason| MeshError::CutFailed { island: index, genus, boundaries, reason })?;
-        report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
-        report.auto_seam_length = graph.length;
-        Some(cut)
-    } else if needs_cut {
-        if !options.auto_cut {
-            return Err(MeshError::ClosedIsland { island: index, genus, boundaries });
-        }
-        let (cut, graph): (CutMesh, CutGraph) = auto_cut(positions, &island.faces, &topology)
-            .map_err(|reason| MeshError::CutFailed { island: index, genus, boundaries, reason })?;
-        report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
-        report.auto_seam_length = graph.length;
-        Some(cut)
-    } else {
-        None
-    };
+    let recut: Option<CutMesh> =
+        if !needs_cut && boundaries > 1 && pinned {
+            let (cut, graph) = hole_cut(positions, &island.faces, &topology).map_err(|reason| MeshError::CutFailed {
+                island: index,
+                genus,
+                boundaries,
+                reason,
+            })?;
+            report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
+            report.auto_seam_length = graph.length;
+            Some(cut)
+        } else if needs_cut {
+            if !options.auto_cut {
+                return Err(MeshError::ClosedIsland { island: index, genus, boundaries });
+            }
+            let (cut, graph): (CutMesh, CutGraph) = auto_cut(positions, &island.faces, &topology)
+                .map_err(|reason| MeshError::CutFailed { island: index, genus, boundaries, reason })?;
+            report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
+            report.auto_seam_length = graph.length;
+            Some(cut)
+        } else {
+            None
+        };
 
     // The mesh handed to the solver: the island, or the island cut to a disk.
     let to_island: Option<&[u32]> = recut.as_ref().map(|c| c.original_vertex.as_slice());
@@ -466,15 +472,12 @@ fn solve_island(
         let in_island = to_island.map_or(v as u32, |m| m[v]);
         island.original_vertex[in_island as usize]
     };
-    let pins: Vec<Pin> = (0..solve_positions.len())
-        .filter_map(|v| pin_uv[input_vertex(v) as usize].map(|uv| (v as u32, uv)))
-        .collect();
+    let pins: Vec<Pin> = (0..solve_positions.len()).filter_map(|v| pin_uv[input_vertex(v) as usize].map(|uv| (v as u32, uv))).collect();
     report.pins = pins.len();
 
     let mut island_options = options.clone();
-    island_options.fixed_vertex = options
-        .fixed_vertex
-        .and_then(|fixed| (0..solve_positions.len()).find(|&v| input_vertex(v) == fixed).map(|v| v as u32));
+    island_options.fixed_vertex =
+        options.fixed_vertex.and_then(|fixed| (0..solve_positions.len()).find(|&v| input_vertex(v) == fixed).map(|v| v as u32));
 
     // An island solved as it is reuses its topology; a cut one has new faces.
     let result = match recut {
@@ -504,7 +507,9 @@ fn to_input_ids(e: MeshError, island: &Island, to_island: Option<&[u32]>) -> Mes
     let f = |x: usize| -> usize { island.face_ids.get(x).map_or(x, |&g| g as usize) };
     use MeshError::*;
     match e {
-        RepeatedVertexInFace { face, vertex, corners } => RepeatedVertexInFace { face: f(face), vertex: v(vertex), corners: corners.map(v) },
+        RepeatedVertexInFace { face, vertex, corners } => {
+            RepeatedVertexInFace { face: f(face), vertex: v(vertex), corners: corners.map(v) }
+        }
         DuplicateFace { first, second, vertices } => DuplicateFace { first: f(first), second: f(second), vertices: vertices.map(v) },
         NonManifoldEdge { a, b, face_count, faces } => {
             NonManifoldEdge { a: v(a), b: v(b), face_count, faces: faces.into_iter().map(f).collect() }

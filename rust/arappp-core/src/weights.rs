@@ -75,7 +75,11 @@ fn mean_value(geom: &RingGeometry, a: usize, b: usize, out: &mut [f64]) {
 
 #[inline]
 fn cot(x: f64) -> f64 {
-    if x.is_nan() { 0.0 } else { 1.0 / x.tan() }
+    if x.is_nan() {
+        0.0
+    } else {
+        1.0 / x.tan()
+    }
 }
 
 /// Eck et al. (1995), the discrete conformal (Dirichlet) weights of Eq. (3):
@@ -94,9 +98,8 @@ fn intrinsic(geom: &RingGeometry, a: usize, b: usize, out: &mut [f64]) {
     let d = b - a;
     let mut conf = vec![0.0; d];
     cotan(geom, a, b, &mut conf);
-    let mut auth: Vec<f64> = (a..b)
-        .map(|s| (cot(geom.at_spoke_next[s]) + cot(geom.at_spoke_prev[s])) / geom.spoke_length[s].powi(2))
-        .collect();
+    let mut auth: Vec<f64> =
+        (a..b).map(|s| (cot(geom.at_spoke_next[s]) + cot(geom.at_spoke_prev[s])) / geom.spoke_length[s].powi(2)).collect();
     let ok_c = normalise(&mut conf);
     let ok_a = normalise(&mut auth);
     for k in 0..d {

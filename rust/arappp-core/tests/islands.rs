@@ -407,14 +407,19 @@ fn genus_zero_with_holes_is_not_cut_and_goes_to_the_holes_method() {
 fn non_manifold_edge_and_bow_tie_split_into_islands() {
     // Three quads on one edge (a "book"), and a fourth quad touching the spine at one vertex.
     let p = vec![
-        [0., 0., 0.], [0., 0., 1.], // spine
-        [1., 0., 0.], [1., 0., 1.], [0., 1., 0.], [0., 1., 1.], [-1., 0., 0.], [-1., 0., 1.],
-        [0., -1., 2.], [1., -1., 2.], [0., 0., 2.5],
+        [0., 0., 0.],
+        [0., 0., 1.], // spine
+        [1., 0., 0.],
+        [1., 0., 1.],
+        [0., 1., 0.],
+        [0., 1., 1.],
+        [-1., 0., 0.],
+        [-1., 0., 1.],
+        [0., -1., 2.],
+        [1., -1., 2.],
+        [0., 0., 2.5],
     ];
-    let f = vec![
-        [0, 2, 3], [0, 3, 1], [1, 5, 4], [1, 4, 0], [0, 6, 7], [0, 7, 1],
-        [1, 8, 9], [1, 9, 10],
-    ];
+    let f = vec![[0, 2, 3], [0, 3, 1], [1, 5, 4], [1, 4, 0], [0, 6, 7], [0, 7, 1], [1, 8, 9], [1, 9, 10]];
     let u = unwrap(&p, &f, &[], &[], &Options::default()).unwrap();
     assert_eq!(u.islands.len(), 4, "{:?}", u.islands.iter().map(|r| &r.faces).collect::<Vec<_>>());
     assert!(failures(&u).is_empty(), "{:?}", failures(&u));

@@ -76,9 +76,7 @@ fn on_tilted_plane(pts: &[[f64; 2]]) -> Vec<[f64; 3]> {
     let t = [0.2, 1.0, 0.7];
     let d = dot(t, e1);
     let e2 = normalize([t[0] - d * e1[0], t[1] - d * e1[1], t[2] - d * e1[2]]);
-    pts.iter()
-        .map(|p| [0.5 + p[0] * e1[0] + p[1] * e2[0], -1.0 + p[0] * e1[1] + p[1] * e2[1], 2.0 + p[0] * e1[2] + p[1] * e2[2]])
-        .collect()
+    pts.iter().map(|p| [0.5 + p[0] * e1[0] + p[1] * e2[0], -1.0 + p[0] * e1[1] + p[1] * e2[1], 2.0 + p[0] * e1[2] + p[1] * e2[2]]).collect()
 }
 
 /// An irregularly triangulated non-convex (L-shaped) planar polygon in 3D.
@@ -212,7 +210,11 @@ fn zero_area_faces_give_finite_maps() {
     let a = arap(&pos, &faces, &Options::default().with_max_iterations(3).with_tolerance(0.0)).expect("ARAP survives a zero-area face");
     assert!(a.uv.iter().all(|p| p[0].is_finite() && p[1].is_finite()));
     assert!(a.history.iter().all(|h| h.energy.is_finite()));
-    eprintln!("zero-area fixture ({zero} zero faces): LSCM {:?}\n  ARAP {:?}", distortion_per_vertex(&pos, &faces, &l.uv).unwrap(), a.metrics);
+    eprintln!(
+        "zero-area fixture ({zero} zero faces): LSCM {:?}\n  ARAP {:?}",
+        distortion_per_vertex(&pos, &faces, &l.uv).unwrap(),
+        a.metrics
+    );
 }
 
 #[test]
@@ -224,7 +226,8 @@ fn closest_rotation_matches_a_brute_force_fit_with_reflections() {
         // A rotation, never a reflection, even for det m < 0.
         let det = r[0][0] * r[1][1] - r[0][1] * r[1][0];
         assert!((det - 1.0).abs() < 1e-12 && (r[0][0] - r[1][1]).abs() < 1e-12 && (r[0][1] + r[1][0]).abs() < 1e-12);
-        let dist = |q: [[f64; 2]; 2]| (0..2).flat_map(|i| (0..2).map(move |j| (i, j))).map(|(i, j)| (m[i][j] - q[i][j]).powi(2)).sum::<f64>();
+        let dist =
+            |q: [[f64; 2]; 2]| (0..2).flat_map(|i| (0..2).map(move |j| (i, j))).map(|(i, j)| (m[i][j] - q[i][j]).powi(2)).sum::<f64>();
         let best = (0..100_000)
             .map(|s| {
                 let (sn, cs) = (s as f64 * std::f64::consts::TAU / 100_000.0).sin_cos();
@@ -244,7 +247,8 @@ fn arap_of_a_planar_disk_is_a_rigid_motion() {
     let r = solver.solve_from(&init).unwrap();
     // The metrics' L2 is scale-normalised, so check the initial scale on an edge: not rigid yet.
     let (f0a, f0b) = (faces[0][0] as usize, faces[0][1] as usize);
-    let ratio = (init[f0a][0] - init[f0b][0]).hypot(init[f0a][1] - init[f0b][1]) / dot(sub(pos[f0a], pos[f0b]), sub(pos[f0a], pos[f0b])).sqrt();
+    let ratio =
+        (init[f0a][0] - init[f0b][0]).hypot(init[f0a][1] - init[f0b][1]) / dot(sub(pos[f0a], pos[f0b]), sub(pos[f0a], pos[f0b])).sqrt();
     assert!((ratio - 1.0).abs() > 1e-2, "the initial map must not already be rigid (edge ratio {ratio})");
     let m = r.metrics;
     eprintln!("ARAP planar L-disk: {m:?}, energies {:?}", r.history.iter().map(|h| h.energy).collect::<Vec<_>>());
@@ -307,7 +311,8 @@ fn liu_energy(pos: &[[f64; 3]], faces: &[[u32; 3]], uv: &[[f64; 2]]) -> f64 {
         let area = 0.5 * (p[1][0] * p[2][1] - p[2][0] * p[1][1]);
         let q = f.map(|v| uv[v as usize]);
         // J [p1 p2] = [q1−q0 q2−q0]
-        let (dp, dq) = ([[p[1][0], p[2][0]], [p[1][1], p[2][1]]], [[q[1][0] - q[0][0], q[2][0] - q[0][0]], [q[1][1] - q[0][1], q[2][1] - q[0][1]]]);
+        let (dp, dq) =
+            ([[p[1][0], p[2][0]], [p[1][1], p[2][1]]], [[q[1][0] - q[0][0], q[2][0] - q[0][0]], [q[1][1] - q[0][1], q[2][1] - q[0][1]]]);
         let det = dp[0][0] * dp[1][1] - dp[0][1] * dp[1][0];
         let inv = [[dp[1][1] / det, -dp[0][1] / det], [-dp[1][0] / det, dp[0][0] / det]];
         let j = [
@@ -323,7 +328,11 @@ fn liu_energy(pos: &[[f64; 3]], faces: &[[u32; 3]], uv: &[[f64; 2]]) -> f64 {
         let (mut lo, mut hi) = ((k as f64 - 1.0) * 0.5f64.to_radians(), (k as f64 + 1.0) * 0.5f64.to_radians());
         for _ in 0..200 {
             let (m1, m2) = (lo + (hi - lo) * 0.381966, hi - (hi - lo) * 0.381966);
-            if d(m1) < d(m2) { hi = m2 } else { lo = m1 }
+            if d(m1) < d(m2) {
+                hi = m2
+            } else {
+                lo = m1
+            }
         }
         e += area * d(0.5 * (lo + hi));
     }

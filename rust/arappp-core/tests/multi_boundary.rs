@@ -64,8 +64,16 @@ fn compact(pts: Vec<[f64; 3]>, faces: Vec<[u32; 3]>) -> (Vec<[f64; 3]>, Vec<[u32
 fn annulus(m_out: usize, m_in: usize, height: f64) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     use std::f64::consts::TAU;
     let lift = |x: f64, y: f64| [x, y, height * (0.4 * x).sin() * (0.3 * y).cos()];
-    let mut pos: Vec<[f64; 3]> = (0..m_out).map(|i| { let a = TAU * i as f64 / m_out as f64; lift(3.0 * a.cos(), 3.0 * a.sin()) }).collect();
-    pos.extend((0..m_in).map(|j| { let a = TAU * (j as f64 + 0.5) / m_in as f64; lift(a.cos(), a.sin()) }));
+    let mut pos: Vec<[f64; 3]> = (0..m_out)
+        .map(|i| {
+            let a = TAU * i as f64 / m_out as f64;
+            lift(3.0 * a.cos(), 3.0 * a.sin())
+        })
+        .collect();
+    pos.extend((0..m_in).map(|j| {
+        let a = TAU * (j as f64 + 0.5) / m_in as f64;
+        lift(a.cos(), a.sin())
+    }));
     let (o, n) = (|i: usize| (i % m_out) as u32, |j: usize| (m_out + j % m_in) as u32);
     let (mut i, mut j, mut faces) = (0usize, 0usize, Vec::new());
     while i < m_out || j < m_in {
@@ -100,7 +108,11 @@ fn assert_no_leak(pos: &[[f64; 3]], faces: &[[u32; 3]], r: &DiskResult) {
     // The metrics are parallel reductions, so they agree to rounding, not bit for bit.
     let close = |a: &Metrics, b: &Metrics| {
         let near = |x: f64, y: f64| (x - y).abs() <= 1e-12 * x.abs().max(1.0);
-        near(a.angle, b.angle) && near(a.area, b.area) && near(a.l2_stretch, b.l2_stretch) && a.flipped == b.flipped && a.degenerate == b.degenerate
+        near(a.angle, b.angle)
+            && near(a.area, b.area)
+            && near(a.l2_stretch, b.l2_stretch)
+            && a.flipped == b.flipped
+            && a.degenerate == b.degenerate
     };
     let m = distortion_per_vertex(pos, faces, &r.uv).unwrap();
     assert!(close(&m, &r.metrics), "reported metrics must be those of the input faces: {m:?} vs {:?}", r.metrics);
@@ -127,7 +139,9 @@ fn hole_filling_makes_a_disk_and_strips_back() {
     for (h, lp) in filled.holes.iter().enumerate() {
         let c = filled.positions[pos.len() + h];
         let (xs, ys): (Vec<f64>, Vec<f64>) = lp.iter().map(|&v| (pos[v as usize][0], pos[v as usize][1])).unzip();
-        let inside = |v: f64, s: &[f64]| v > s.iter().cloned().fold(f64::INFINITY, f64::min) && v < s.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        let inside = |v: f64, s: &[f64]| {
+            v > s.iter().cloned().fold(f64::INFINITY, f64::min) && v < s.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        };
         assert!(inside(c[0], &xs) && inside(c[1], &ys), "virtual node {h} at {c:?} is outside its hole");
     }
     let uv: Vec<[f64; 2]> = (0..filled.positions.len()).map(|v| [v as f64, 0.0]).collect();

@@ -132,10 +132,10 @@ fn max_step_handles_a_double_root() {
 fn max_step_is_one_without_inversion() {
     let uv0 = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
     for uv1 in [
-        [[3.0, 1.0], [4.0, 1.0], [3.0, 2.0]],   // translation
-        [[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]],   // scaling
-        [[0.0, 0.0], [0.0, 1.0], [-1.0, 0.0]],  // rotation by 90°, no collapse on the chord
-        uv0,                                    // no motion at all (A = B = 0)
+        [[3.0, 1.0], [4.0, 1.0], [3.0, 2.0]],  // translation
+        [[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]],  // scaling
+        [[0.0, 0.0], [0.0, 1.0], [-1.0, 0.0]], // rotation by 90°, no collapse on the chord
+        uv0,                                   // no motion at all (A = B = 0)
     ] {
         assert_eq!(max_injective_step(&TRI, &uv0, &uv1), 1.0, "{uv1:?}");
     }
@@ -184,12 +184,17 @@ fn max_step_agrees_with_dense_sampling_on_random_steps() {
             assert!(signed(&arappp_core_lerp(&uv0, &uv1, t), TRI[0]) > 0.0, "case {case}: collapse at t={t} <= step {s}");
         }
         // ... and s is the safety factor times the true first collapse (found by sampling then bisection).
-        let first = (1..=samples).map(|k| 1.2 * k as f64 / samples as f64).find(|&t| signed(&arappp_core_lerp(&uv0, &uv1, t), TRI[0]) <= 0.0);
+        let first =
+            (1..=samples).map(|k| 1.2 * k as f64 / samples as f64).find(|&t| signed(&arappp_core_lerp(&uv0, &uv1, t), TRI[0]) <= 0.0);
         if let Some(hi) = first {
             let (mut lo, mut hi) = (hi - 1.2 / samples as f64, hi);
             for _ in 0..60 {
                 let mid = 0.5 * (lo + hi);
-                if signed(&arappp_core_lerp(&uv0, &uv1, mid), TRI[0]) > 0.0 { lo = mid } else { hi = mid }
+                if signed(&arappp_core_lerp(&uv0, &uv1, mid), TRI[0]) > 0.0 {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
             }
             let expected = (0.9 * lo).min(1.0);
             assert!((s - expected).abs() < 1e-6 * (1.0 + expected), "case {case}: step {s}, expected {expected}");
@@ -216,7 +221,13 @@ fn check_polish(method: PolishMethod) {
     let after = distortion_per_vertex(&pos, &faces, &uv).unwrap();
     eprintln!(
         "{method:?}: E {e0:.4} -> {:.4} in {} iterations ({:.3}s); L2 {:.3} -> {:.3}, area {:.3} -> {:.3}",
-        report.energy.last().unwrap(), report.iterations, report.seconds, before.l2_stretch, after.l2_stretch, before.area, after.area
+        report.energy.last().unwrap(),
+        report.iterations,
+        report.seconds,
+        before.l2_stretch,
+        after.l2_stretch,
+        before.area,
+        after.area
     );
     assert!(report.initial_energy <= e0 * (1.0 + 1e-12) && report.initial_energy >= e0 * (1.0 - 1e-12));
     assert!(report.energy[0] <= e0 * (1.0 + 1e-12), "the rescale raised E");
@@ -312,7 +323,9 @@ fn check_disk(name: &str, pos: &[[f64; 3]], faces: &[[u32; 3]], l2_target: bool)
 
 #[test]
 fn no_flip_on_shared_disk_meshes() {
-    for name in ["nefertiti.off", "blob.off", "three_peaks.off", "mushroom.off", "camel_b.obj", "bump-domain.obj", "camelhead.off", "face.obj"] {
+    for name in
+        ["nefertiti.off", "blob.off", "three_peaks.off", "mushroom.off", "camel_b.obj", "bump-domain.obj", "camelhead.off", "face.obj"]
+    {
         if let Some((pos, faces)) = shared_mesh(name) {
             check_disk(name, &pos, &faces, true);
         }
@@ -363,7 +376,9 @@ fn no_flip_timings_record_the_stages_that_ran() {
     assert!(report.plain.flipped > 0, "the test needs a mesh on which plain ARAP++ folds");
     let t = report.result.timings;
     // By default the θ search and the guarded iterations do not run; the polishes do.
-    assert!(report.theta_search.is_empty() && !report.candidates.iter().any(|c| matches!(c.stage, Stage::StretchTheta(_) | Stage::Guarded)));
+    assert!(
+        report.theta_search.is_empty() && !report.candidates.iter().any(|c| matches!(c.stage, Stage::StretchTheta(_) | Stage::Guarded))
+    );
     assert_eq!((t.theta_search, t.guarded), (0.0, 0.0));
     assert!(t.polish > 0.0 && t.stretch_polish > 0.0 && t.setup > 0.0, "{t:?}");
     assert!(t.total >= t.polish + t.stretch_polish, "{t:?}");

@@ -72,7 +72,8 @@ fn pins_on_an_island_with_holes_cut_it_open_instead_of_failing_it() {
     use arappp_core::unwrap;
     // The field with two square holes: genus 0, three boundary loops.
     let (p, f) = field();
-    let hole = |c: [f64; 2], t: &[u32; 3]| t.iter().all(|&v| (p[v as usize][0] - c[0]).abs() < 0.08 && (p[v as usize][1] - c[1]).abs() < 0.08);
+    let hole =
+        |c: [f64; 2], t: &[u32; 3]| t.iter().all(|&v| (p[v as usize][0] - c[0]).abs() < 0.08 && (p[v as usize][1] - c[1]).abs() < 0.08);
     let faces: Vec<[u32; 3]> = f.iter().copied().filter(|t| !hole([0.3, 0.3], t) && !hole([0.7, 0.6], t)).collect();
     let options = Options::default().with_initial_map(InitialMap::Auto).with_no_flip(true);
     let free = unwrap(&p, &faces, &[], &[], &options).unwrap();

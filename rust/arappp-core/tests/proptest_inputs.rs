@@ -106,7 +106,8 @@ fn regression_mesh_collapsed_to_one_point() {
 #[test]
 fn regression_distortion_of_huge_and_tiny_coordinates() {
     let c = harness::grid(3, 3);
-    let uv: Vec<[[f64; 2]; 3]> = c.faces.iter().map(|f| f.map(|v| [c.positions[v as usize][0], c.positions[v as usize][1] * 1.3])).collect();
+    let uv: Vec<[[f64; 2]; 3]> =
+        c.faces.iter().map(|f| f.map(|v| [c.positions[v as usize][0], c.positions[v as usize][1] * 1.3])).collect();
     let reference = arappp_core::distortion(&c.positions, &c.faces, &uv).unwrap();
     for s in [1e300, 1e-300, 1e200] {
         let scaled: Vec<[f64; 3]> = c.positions.iter().map(|p| p.map(|x| x * s)).collect();
@@ -143,7 +144,12 @@ fn regression_one_vertex_pinned_to_two_uvs() {
 fn regression_no_flip_with_lscm_holes() {
     let c = harness::tube(3, 1, false, false, false);
     let base = Options::default().with_holes(Holes::LscmInit).with_no_flip(true);
-    let fuzzed = base.clone().with_fixed_vertex(Some(0)).with_max_restarts(1).with_max_iterations(4).with_global_system(arappp_core::GlobalSystem::Symmetric);
+    let fuzzed = base
+        .clone()
+        .with_fixed_vertex(Some(0))
+        .with_max_restarts(1)
+        .with_max_iterations(4)
+        .with_global_system(arappp_core::GlobalSystem::Symmetric);
     for options in [base, fuzzed] {
         let r = arappp_core::arappp(&c.positions, &c.faces, &options).unwrap();
         assert!(arappp_core::noflip::signed_area_min(&c.faces, &r.uv) > 0.0, "{options:?}");

@@ -72,9 +72,9 @@ impl Failure {
         match self {
             Failure::Core(e) => mesh_error(py, e.to_string(), &error_kind(&e)),
             Failure::Input(msg) => input_error(py, msg),
-            Failure::Panic(msg) => PyRuntimeError::new_err(format!(
-                "arappp-core panicked: {msg} (this is a bug in arappp; please report it with the mesh)"
-            )),
+            Failure::Panic(msg) => {
+                PyRuntimeError::new_err(format!("arappp-core panicked: {msg} (this is a bug in arappp; please report it with the mesh)"))
+            }
         }
     }
 }
@@ -101,10 +101,7 @@ fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> Result<T, Failure> + Se
 }
 
 /// Views a C-contiguous (N, K) array as rows `&[[T; K]]` without copying.
-fn rows<'a, T: bytemuck::Pod + numpy::Element, const K: usize>(
-    array: &'a PyReadonlyArray2<'_, T>,
-    name: &str,
-) -> PyResult<&'a [[T; K]]> {
+fn rows<'a, T: bytemuck::Pod + numpy::Element, const K: usize>(array: &'a PyReadonlyArray2<'_, T>, name: &str) -> PyResult<&'a [[T; K]]> {
     let shape = array.shape();
     if shape[1] != K {
         return Err(input_error(array.py(), format!("{name} must have shape (N, {K}), got {shape:?}")));
@@ -112,11 +109,8 @@ fn rows<'a, T: bytemuck::Pod + numpy::Element, const K: usize>(
     // `as_slice` fails unless the array is C-contiguous and aligned, which is
     // exactly what reinterpreting it as rows of K needs; `cast_slice` then
     // checks size and alignment of `[T; K]` (no padding in arrays) itself.
-    let flat = array
-        .as_slice()
-        .map_err(|e| input_error(array.py(), format!("{name}: {e} (pass a C-contiguous array)")))?;
-    bytemuck::try_cast_slice(flat)
-        .map_err(|e| input_error(array.py(), format!("{name}: cannot view as rows of {K}: {e:?}")))
+    let flat = array.as_slice().map_err(|e| input_error(array.py(), format!("{name}: {e} (pass a C-contiguous array)")))?;
+    bytemuck::try_cast_slice(flat).map_err(|e| input_error(array.py(), format!("{name}: cannot view as rows of {K}: {e:?}")))
 }
 
 /// An index array as the Python half hands it over: uint32 is used in place,
@@ -148,11 +142,7 @@ impl<const K: usize> IndexRows<'_, K> {
     /// The rows as u32, borrowed when they already are. `out_of_range(row,
     /// value)` builds the error for a value that is negative or >= `limit`; a
     /// u32 input is left to the core, which checks its own range.
-    fn to_u32(
-        &self,
-        limit: usize,
-        out_of_range: impl Fn(usize, i128) -> Failure,
-    ) -> Result<Cow<'_, [[u32; K]]>, Failure> {
+    fn to_u32(&self, limit: usize, out_of_range: impl Fn(usize, i128) -> Failure) -> Result<Cow<'_, [[u32; K]]>, Failure> {
         fn narrow<T: Copy + Into<i128>, const K: usize>(
             rows: &[[T; K]],
             limit: usize,
@@ -358,8 +348,18 @@ fn unwrap<'py>(
     no_flip: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = options(
-        weights, fitting, global_system, initial_map, holes, max_iterations, tolerance, stretch_theta, fixed_vertex,
-        max_restarts, auto_cut, no_flip,
+        weights,
+        fitting,
+        global_system,
+        initial_map,
+        holes,
+        max_iterations,
+        tolerance,
+        stretch_theta,
+        fixed_vertex,
+        max_restarts,
+        auto_cut,
+        no_flip,
     )
     .map_err(|e| Failure::Core(e).into_pyerr(py))?;
     let positions: &[[f64; 3]] = rows(&vertices, "vertices")?;
@@ -375,9 +375,8 @@ fn unwrap<'py>(
     let result = detached(py, || {
         let v = positions.len();
         let faces = faces_u32(&faces, v)?;
-        let seams = seams.to_u32(v, |seam, index| {
-            Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices"))
-        })?;
+        let seams = seams
+            .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
         let pins = pins_vec(pin_ids, pin_uv)?;
         Ok(core::unwrap(positions, &faces, &seams, &pins, &opts)?)
     })?;
@@ -419,8 +418,18 @@ fn unwrap_charts<'py>(
         None => None,
     };
     let opts = options(
-        weights, fitting, global_system, initial_map, holes, max_iterations, tolerance, stretch_theta, fixed_vertex,
-        max_restarts, true, no_flip,
+        weights,
+        fitting,
+        global_system,
+        initial_map,
+        holes,
+        max_iterations,
+        tolerance,
+        stretch_theta,
+        fixed_vertex,
+        max_restarts,
+        true,
+        no_flip,
     )
     .map_err(|e| Failure::Core(e).into_pyerr(py))?;
     let bound = core::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
@@ -432,9 +441,8 @@ fn unwrap_charts<'py>(
     let charts = detached(py, || {
         let v = positions.len();
         let faces = faces_u32(&faces, v)?;
-        let seams = seams.to_u32(v, |seam, index| {
-            Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices"))
-        })?;
+        let seams = seams
+            .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
         let pins = pins_vec(pin_ids, pin_uv)?;
         Ok(core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups)?)
     })?;
@@ -527,10 +535,7 @@ fn arap<'py>(
     tolerance: f64,
     fixed_vertex: Option<u32>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = core::Options::default()
-        .with_max_iterations(max_iterations)
-        .with_tolerance(tolerance)
-        .with_fixed_vertex(fixed_vertex);
+    let opts = core::Options::default().with_max_iterations(max_iterations).with_tolerance(tolerance).with_fixed_vertex(fixed_vertex);
     let positions: &[[f64; 3]] = rows(&vertices, "vertices")?;
     let face_rows = faces.rows::<3>("faces")?;
     let (faces, result) = detached(py, || {
@@ -558,8 +563,8 @@ fn distortion<'py>(
             return Err(input_error(py, format!("uv must have shape (F, 3, 2), got {shape:?}")));
         }
         let flat = corner.as_slice().map_err(|e| input_error(py, format!("uv: {e}")))?;
-        let corner_uv: &[[[f64; 2]; 3]] = bytemuck::try_cast_slice(flat)
-            .map_err(|e| input_error(py, format!("uv: cannot view as (F, 3, 2): {e:?}")))?;
+        let corner_uv: &[[[f64; 2]; 3]] =
+            bytemuck::try_cast_slice(flat).map_err(|e| input_error(py, format!("uv: cannot view as (F, 3, 2): {e:?}")))?;
         detached(py, || {
             let faces = faces_u32(&face_rows, positions.len())?;
             Ok(core::distortion(positions, &faces, corner_uv)?)
@@ -581,12 +586,7 @@ type OverlapTuple<'py> = (Bound<'py, PyArray1<u32>>, usize, Vec<(usize, usize, [
 /// `uv` (F, 3, 2), those whose boundary crosses itself and the map's seams, as
 /// (face_island (F,), island count, [(island, crossings, ((a, b), (c, d)))], seams (S, 2)).
 #[pyfunction]
-fn overlaps<'py>(
-    py: Python<'py>,
-    vertex_count: usize,
-    faces: Indices<'py>,
-    uv: PyReadonlyArray3<'py, f64>,
-) -> PyResult<OverlapTuple<'py>> {
+fn overlaps<'py>(py: Python<'py>, vertex_count: usize, faces: Indices<'py>, uv: PyReadonlyArray3<'py, f64>) -> PyResult<OverlapTuple<'py>> {
     let face_rows = faces.rows::<3>("faces")?;
     let shape = uv.shape();
     if shape[1] != 3 || shape[2] != 2 {
