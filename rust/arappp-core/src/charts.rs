@@ -359,6 +359,7 @@ fn folds_but_meets_bound(report: &IslandReport, bound: &ChartBound) -> bool {
 /// that sub-mesh with every chart border as a seam. Returns, per chart, its
 /// report (faces in input ids) and its UVs in input face order (`uv[f]` set
 /// for its faces).
+#[allow(clippy::too_many_arguments)] // private, called from three places; a struct would only rename them
 fn solve_charts(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],

@@ -246,6 +246,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::identity_op)] // `3 * quad + edge`, written out for quad 1
     fn seams_and_selection_split() {
         let (fs, ce, ne) = strip(5);
         let mut seam = vec![false; ne];

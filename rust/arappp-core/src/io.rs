@@ -176,7 +176,7 @@ mod tests {
     fn unknown_format_names_the_path_once() {
         let path = std::env::temp_dir().join(format!("arappp-io-{}.ply", std::process::id()));
         std::fs::write(&path, "ply\n").unwrap();
-        let err = read_mesh(&path).err().expect("a .ply is refused");
+        let err = read_mesh(&path).expect_err("a .ply is refused");
         std::fs::remove_file(&path).ok();
         assert_eq!(err.matches(&*path.display().to_string()).count(), 1, "{err}");
     }

@@ -14,6 +14,10 @@
 //! * [`distortion`] — the §3.2 metrics of ANY per-corner UV map.
 //! * [`overlaps`] — which UV islands of ANY per-corner map cross themselves.
 
+// `!(a > b)` and `!(a <= b)` are deliberate: they are true when either side is NaN, which is how a NaN
+// measure, determinant or step is sent down the rejecting branch. `partial_cmp` rewrites would flip that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod arap;
 pub mod charts;
 pub mod cut;
