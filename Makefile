@@ -9,7 +9,7 @@ PIP := $(VENV)/bin/pip
 MESH ?=
 OUT ?= out
 
-.PHONY: demo demo-core test rust-test py-test deps venv sys-deps wheel develop extension bench compare clean demo-blender
+.PHONY: demo demo-core test lint rust-test py-test deps venv sys-deps wheel develop extension bench compare clean demo-blender
 
 ## ---- set-up ---------------------------------------------------------------
 
@@ -70,7 +70,16 @@ PYTEST_ARGS ?=
 py-test: deps develop
 	$(PY) -m pytest -ra tests/ $(PYTEST_ARGS); rc=$$?; if [ $$rc = 5 ]; then echo "pytest: no tests collected"; rc=0; fi; exit $$rc
 
-test: rust-test py-test
+## ---- lint -----------------------------------------------------------------
+
+# Formatting (rustfmt.toml), clippy with warnings as errors on every target of the workspace (the fuzz crate
+# is outside it), and ruff ([tool.ruff] in pyproject.toml) on all the Python. None of them rewrites code here.
+lint: venv
+	cargo fmt --all --check
+	cargo clippy --release --workspace --all-targets -- -D warnings
+	$(VENV)/bin/ruff check python addon blender_scripts tests
+
+test: lint rust-test py-test
 
 ## ---- Blender extension ----------------------------------------------------
 

@@ -377,7 +377,8 @@ def bmesh_triangles(bm, mesh):
 
     def corners():
         # map and chain iterate in C: some 10 % faster than a generator expression here.
-        return np.fromiter(map(attrgetter("index"), chain.from_iterable(looptris)), dtype=np.int64,
+        # (Only called before the `del looptris` below, which ruff cannot see.)
+        return np.fromiter(map(attrgetter("index"), chain.from_iterable(looptris)), dtype=np.int64,  # noqa: F821
                            count=3 * n).reshape(-1, 3)
 
     tc = corners()

@@ -36,7 +36,6 @@ Every picture carries its method, time and figures. ``--no-render`` leaves out t
 import argparse
 import html
 import json
-import math
 import sys
 import time
 from pathlib import Path
@@ -454,7 +453,6 @@ def describe(inp, args, objs, cuts):
 
 
 def run_input(inp, args, modules, out_dir, prefix):
-    import bpy
     preview, distortion, remesh = modules
     name = "suzanne" if inp in ("@demo", "@suzanne") else Path(inp).stem
     if inp == "@demo":

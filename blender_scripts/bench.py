@@ -51,7 +51,6 @@ def _reset_peak():
 
 
 def worker(method, faces):
-    import numpy as np
     import compare_lib as cl
     V, F = cl.heightfield_faces(faces)
     ob = None

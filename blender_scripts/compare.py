@@ -139,7 +139,6 @@ AUTO_SEAMS_METHODS = ("ARAP++ Auto Seams", "ARAP++ auto_cut (one chart)", "xatla
 def auto_seams_rows(mesh):
     """Each way to unwrap a closed model without an artist's seams, measured alike: charts, distortion,
     overlap, mirroring, seam length and seconds."""
-    import arappp
     V, F = mesh.V, mesh.F
     ob = cl.bpy_object(mesh.name, V, F)
 

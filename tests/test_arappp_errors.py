@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import grid, sphere
+from conftest import grid
 
 # unwrap validates per island (after cutting at seams); lscm and arap take one
 # disk and validate it whole, through the same core checks.
