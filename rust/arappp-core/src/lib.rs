@@ -14,41 +14,45 @@
 //! * [`distortion`] — the §3.2 metrics of ANY per-corner UV map.
 //! * [`overlaps`] — which UV islands of ANY per-corner map cross themselves.
 
-pub mod error;
-pub mod options;
-pub mod topology;
-pub mod geometry;
-pub mod metrics;
-pub mod weights;
-pub mod flatten;
-pub mod fitting;
-pub mod init;
-pub mod factor;
-pub mod solver;
-pub mod cut;
-pub mod islands;
-pub mod face_islands;
-pub mod cutgraph;
-pub mod unwrap;
-pub mod io;
-pub mod generate;
-pub mod lscm;
-pub mod holes;
-pub mod arap;
-pub mod noflip;
-pub mod polish;
-pub mod overlap;
-pub mod charts;
-pub mod pinstart;
+// `!(a > b)` and `!(a <= b)` are deliberate: they are true when either side is NaN, which is how a NaN
+// measure, determinant or step is sent down the rejecting branch. `partial_cmp` rewrites would flip that.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod arap;
+pub mod charts;
+pub mod cut;
+pub mod cutgraph;
+pub mod error;
+pub mod face_islands;
+pub mod factor;
+pub mod fitting;
+pub mod flatten;
+pub mod generate;
+pub mod geometry;
+pub mod holes;
+pub mod init;
+pub mod io;
+pub mod islands;
+pub mod lscm;
+pub mod metrics;
+pub mod noflip;
+pub mod options;
+pub mod overlap;
+pub mod pinstart;
+pub mod polish;
+pub mod solver;
+pub mod topology;
+pub mod unwrap;
+pub mod weights;
+
+pub use arap::{arap, Arap};
+pub use charts::{unwrap_charts, ChartBound, Charts, DEFAULT_AREA_BOUND, DEFAULT_L2_BOUND};
 pub use error::MeshError;
+pub use holes::{arappp_multi_boundary, HoleFilling};
+pub use lscm::{lscm, Lscm, LscmResult};
 pub use metrics::{distortion, distortion_per_vertex, Metrics};
 pub use options::{Fitting, GlobalSystem, Holes, InitialMap, Options, Weights};
+pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};
 pub use solver::{arappp, DiskResult, IterationRecord, Solver, Timings};
 pub use topology::Topology;
-pub use lscm::{lscm, Lscm, LscmResult};
-pub use arap::{arap, Arap};
-pub use holes::{arappp_multi_boundary, HoleFilling};
 pub use unwrap::{unwrap, IslandReport, Pin, Unwrap};
-pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};
-pub use charts::{unwrap_charts, ChartBound, Charts, DEFAULT_AREA_BOUND, DEFAULT_L2_BOUND};
