@@ -527,7 +527,12 @@ def unwrap(
     f = _indices(faces, "faces", 3)
     s = _indices(seams if seams is not None else np.zeros((0, 2), np.uint32), "seams", 2)
     pin_ids, pin_uv = _pins(pins)
-    common = dict(
+    native = _arappp.unwrap(
+        v,
+        f,
+        s,
+        pin_ids,
+        pin_uv,
         weights=weights,
         fitting=fitting,
         global_system=global_system,
@@ -538,22 +543,15 @@ def unwrap(
         stretch_theta=None if stretch_theta is None else float(stretch_theta),
         fixed_vertex=None if fixed_vertex is None else int(fixed_vertex),
         max_restarts=int(max_restarts),
+        auto_cut=bool(auto_cut),
         no_flip=bool(no_flip),
-    )
-    if not auto_seams:
-        native = _arappp.unwrap(v, f, s, pin_ids, pin_uv, auto_cut=bool(auto_cut), **common)
-        return _check_island_errors(_result(native, f), on_island_error)
-    native = _arappp.unwrap_charts(
-        v,
-        f,
-        s,
-        pin_ids,
-        pin_uv,
+        auto_seams=bool(auto_seams),
         chart_l2=float(chart_l2_bound),
         chart_area=None if chart_area_bound is None else float(chart_area_bound),
-        face_groups=None if face_groups is None else _face_groups(face_groups, f.shape[0]),
-        **common,
+        face_groups=None if face_groups is None or not auto_seams else _face_groups(face_groups, f.shape[0]),
     )
+    if not auto_seams:
+        return _check_island_errors(_result(native, f), on_island_error)
     charts = Charts(
         face_chart=native["face_chart"],
         seams=native["chart_seams"],

@@ -323,9 +323,14 @@ fn pins_vec(ids: &[i64], uv: &[[f64; 2]]) -> Result<Vec<core::Pin>, Failure> {
 }
 
 /// Native entry point behind `arappp.unwrap`. See the Python docstring.
+/// With `auto_seams`, the unwrap is Auto Seams' (one island per chart, the
+/// automatic cut implied) and the dict also holds the chart of every face and
+/// the seams the charts add.
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, seams, pin_ids, pin_uv, *, weights, fitting, global_system, initial_map, holes,
-                    max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, auto_cut, no_flip))]
+                    max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, auto_cut, no_flip,
+                    auto_seams=false, chart_l2=core::DEFAULT_L2_BOUND, chart_area=Some(core::DEFAULT_AREA_BOUND),
+                    face_groups=None))]
 #[allow(clippy::too_many_arguments)]
 fn unwrap<'py>(
     py: Python<'py>,
@@ -346,6 +351,10 @@ fn unwrap<'py>(
     max_restarts: usize,
     auto_cut: bool,
     no_flip: bool,
+    auto_seams: bool,
+    chart_l2: f64,
+    chart_area: Option<f64>,
+    face_groups: Option<PyReadonlyArray1<'py, u32>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = options(
         weights,
@@ -358,10 +367,15 @@ fn unwrap<'py>(
         stretch_theta,
         fixed_vertex,
         max_restarts,
-        auto_cut,
+        auto_cut || auto_seams,
         no_flip,
     )
     .map_err(|e| Failure::Core(e).into_pyerr(py))?;
+    let bound = core::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
+    let face_groups = match &face_groups {
+        Some(g) => Some(g.as_slice().map_err(|e| input_error(py, format!("face_groups: {e}")))?),
+        None => None,
+    };
     let positions: &[[f64; 3]] = rows(&vertices, "vertices")?;
     let faces = faces.rows::<3>("faces")?;
     let seams = seams.rows::<2>("seams")?;
@@ -372,86 +386,28 @@ fn unwrap<'py>(
     // returns. Python code in another thread could still write to them while
     // the GIL is released; like numpy's own GIL-free loops, that is the
     // caller's contract not to do.
-    let result = detached(py, || {
+    let (result, charts) = detached(py, || {
         let v = positions.len();
         let faces = faces_u32(&faces, v)?;
         let seams = seams
             .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
         let pins = pins_vec(pin_ids, pin_uv)?;
-        Ok(core::unwrap(positions, &faces, &seams, &pins, &opts)?)
+        if auto_seams {
+            let c = core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups)?;
+            let rest = (c.face_chart, c.seams, c.seam_length, c.failed);
+            Ok((c.unwrap, Some(rest)))
+        } else {
+            Ok((core::unwrap(positions, &faces, &seams, &pins, &opts)?, None))
+        }
     })?;
-    unwrap_dict(py, &result)
-}
-
-/// Native entry point behind `arappp.unwrap(auto_seams=True)`: the unwrap as
-/// charts that each meet the bound, plus the chart of every face and the
-/// seams the charts add.
-#[pyfunction]
-#[pyo3(signature = (vertices, faces, seams, pin_ids, pin_uv, *, weights, fitting, global_system, initial_map, holes,
-                    max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, no_flip, chart_l2, chart_area,
-                    face_groups))]
-#[allow(clippy::too_many_arguments)]
-fn unwrap_charts<'py>(
-    py: Python<'py>,
-    vertices: PyReadonlyArray2<'py, f64>,
-    faces: Indices<'py>,
-    seams: Indices<'py>,
-    pin_ids: PyReadonlyArray1<'py, i64>,
-    pin_uv: PyReadonlyArray2<'py, f64>,
-    weights: &str,
-    fitting: &str,
-    global_system: &str,
-    initial_map: &str,
-    holes: &str,
-    max_iterations: usize,
-    tolerance: f64,
-    stretch_theta: Option<f64>,
-    fixed_vertex: Option<u32>,
-    max_restarts: usize,
-    no_flip: bool,
-    chart_l2: f64,
-    chart_area: Option<f64>,
-    face_groups: Option<PyReadonlyArray1<'py, u32>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let face_groups = match &face_groups {
-        Some(g) => Some(g.as_slice().map_err(|e| input_error(py, format!("face_groups: {e}")))?),
-        None => None,
-    };
-    let opts = options(
-        weights,
-        fitting,
-        global_system,
-        initial_map,
-        holes,
-        max_iterations,
-        tolerance,
-        stretch_theta,
-        fixed_vertex,
-        max_restarts,
-        true,
-        no_flip,
-    )
-    .map_err(|e| Failure::Core(e).into_pyerr(py))?;
-    let bound = core::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
-    let positions: &[[f64; 3]] = rows(&vertices, "vertices")?;
-    let faces = faces.rows::<3>("faces")?;
-    let seams = seams.rows::<2>("seams")?;
-    let pin_ids = pin_ids.as_slice().map_err(|e| input_error(py, format!("pin ids: {e}")))?;
-    let pin_uv: &[[f64; 2]] = rows(&pin_uv, "pin uv")?;
-    let charts = detached(py, || {
-        let v = positions.len();
-        let faces = faces_u32(&faces, v)?;
-        let seams = seams
-            .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
-        let pins = pins_vec(pin_ids, pin_uv)?;
-        Ok(core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups)?)
-    })?;
-    let d = unwrap_dict(py, &charts.unwrap)?;
-    d.set_item("face_chart", PyArray1::from_slice(py, &charts.face_chart))?;
-    let added = PyArray1::from_slice(py, charts.seams.as_flattened());
-    d.set_item("chart_seams", added.reshape([charts.seams.len(), 2])?)?;
-    d.set_item("seam_length", charts.seam_length)?;
-    d.set_item("charts_over_bound", charts.failed)?;
+    let d = unwrap_dict(py, &result)?;
+    if let Some((face_chart, added, seam_length, over_bound)) = charts {
+        d.set_item("face_chart", PyArray1::from_vec(py, face_chart))?;
+        let pairs = PyArray1::from_slice(py, added.as_flattened());
+        d.set_item("chart_seams", pairs.reshape([added.len(), 2])?)?;
+        d.set_item("seam_length", seam_length)?;
+        d.set_item("charts_over_bound", over_bound)?;
+    }
     Ok(d)
 }
 
@@ -715,7 +671,6 @@ fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DEFAULT_CHART_L2_BOUND", core::DEFAULT_L2_BOUND)?;
     m.add("DEFAULT_CHART_AREA_BOUND", core::DEFAULT_AREA_BOUND)?;
     m.add_function(wrap_pyfunction!(unwrap, m)?)?;
-    m.add_function(wrap_pyfunction!(unwrap_charts, m)?)?;
     m.add_function(wrap_pyfunction!(distortion, m)?)?;
     m.add_function(wrap_pyfunction!(overlaps, m)?)?;
     m.add_function(wrap_pyfunction!(lscm, m)?)?;
