@@ -190,3 +190,9 @@ def _area_at_surface_scale(v, f, uv):
     """Whole-map area distortion with every UV island scaled to its surface area, as packing does: the
     comparison's own measure, so the test and `make compare` agree."""
     return measure(v, f, uv)["area"]
+
+
+def test_the_area_bound_is_checked():
+    v, f = sphere(2)
+    with pytest.raises(arappp.MeshError, match="area distortion bound"):
+        arappp.unwrap(v, f, auto_seams=True, chart_area_bound=-0.1)

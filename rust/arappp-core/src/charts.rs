@@ -14,7 +14,8 @@
 //!    ([`merge_round`]), because binary splits overshoot.
 //!
 //! Every chart that comes back was checked on its final map, so the
-//! guarantees hold by construction; a chart of one triangle always passes.
+//! guarantees hold by construction; a chart of one (non-degenerate) polygon
+//! always passes, so the splitting ends.
 //! See docs/DESIGN.md ("Auto Seams") for the measurements behind the choices.
 
 use crate::error::MeshError;
@@ -45,7 +46,7 @@ pub const DEFAULT_L2_BOUND: f64 = 1.1;
 /// chart keep limbs whose area shrinks where another grows, since it is an
 /// average. 0.05 is where fandisk, a CAD part, is cut along its creases into
 /// three near-developable charts (area 0.013; at 0.055 to 0.07 it stays at
-/// four charts and 0.046), while the organic models keep 15–21 charts
+/// four charts and 0.046), while the organic models keep 15–19 charts
 /// (docs/DESIGN.md, "Auto Seams").
 pub const DEFAULT_AREA_BOUND: f64 = 0.05;
 
@@ -74,6 +75,9 @@ impl ChartBound {
                 "the L2 stretch bound must be a finite number >= 1 (1 is an isometry), got {}",
                 self.l2_stretch
             )));
+        }
+        if let Some(a) = self.area.filter(|a| !(*a >= 0.0 && a.is_finite())) {
+            return Err(MeshError::InvalidOption(format!("the area distortion bound must be a finite number >= 0, got {a}")));
         }
         Ok(())
     }

@@ -1,0 +1,79 @@
+//! Auto Seams in the core (`unwrap_charts`): on generated closed surfaces every chart meets its bound, is
+//! flip-free, unmirrored and overlap-free, the seams it reports are mesh edges, and the result does not
+//! depend on thread scheduling.
+use arappp_core::{distortion, overlaps, unwrap_charts, ChartBound, GlobalSystem, InitialMap, Options};
+
+/// A closed genus-1 torus, faces counter-clockwise seen from outside.
+fn torus(n_major: usize, n_minor: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let mut positions = Vec::new();
+    for i in 0..n_major {
+        for j in 0..n_minor {
+            let (u, w) = (std::f64::consts::TAU * i as f64 / n_major as f64, std::f64::consts::TAU * j as f64 / n_minor as f64);
+            positions.push([(1.0 + 0.35 * w.cos()) * u.cos(), (1.0 + 0.35 * w.cos()) * u.sin(), 0.35 * w.sin()]);
+        }
+    }
+    let id = |a: usize, b: usize| ((a % n_major) * n_minor + (b % n_minor)) as u32;
+    let mut faces = Vec::new();
+    for a in 0..n_major {
+        for b in 0..n_minor {
+            faces.push([id(a, b), id(a + 1, b), id(a + 1, b + 1)]);
+            faces.push([id(a, b), id(a + 1, b + 1), id(a, b + 1)]);
+        }
+    }
+    (positions, faces)
+}
+
+fn product_options() -> Options {
+    Options::default().with_global_system(GlobalSystem::Auto).with_initial_map(InitialMap::Auto).with_no_flip(true)
+}
+
+#[test]
+fn every_chart_of_a_torus_meets_its_bound() {
+    let (positions, faces) = torus(48, 16);
+    for bound in [ChartBound::default(), ChartBound::default().with_l2_stretch(1.02).with_area(Some(0.01))] {
+        let charts = unwrap_charts(&positions, &faces, &[], &[], &product_options(), &bound, None).unwrap();
+        assert_eq!(charts.failed, 0);
+        assert!(charts.unwrap.islands.len() > 1, "a torus needs cutting");
+        let uv = &charts.unwrap.corner_uv;
+        for (k, island) in charts.unwrap.islands.iter().enumerate() {
+            assert!(island.error.is_none(), "{:?}", island.error);
+            let f: Vec<[u32; 3]> = island.faces.iter().map(|&i| faces[i as usize]).collect();
+            let t: Vec<[[f64; 2]; 3]> = island.faces.iter().map(|&i| uv[i as usize]).collect();
+            let m = distortion(&positions, &f, &t).unwrap();
+            assert!(m.l2_stretch <= bound.l2_stretch + 1e-12, "chart {k}: {m:?}");
+            assert!(m.area <= bound.area.unwrap() + 1e-12, "chart {k}: {m:?}");
+            assert_eq!(m.flipped, 0, "chart {k}");
+            let o = overlaps(&f, &t).unwrap();
+            assert_eq!(o.islands.count, 1, "chart {k} is one UV island");
+            assert!(o.overlapping.is_empty(), "chart {k} overlaps itself");
+            assert!(island.faces.iter().all(|&i| charts.face_chart[i as usize] == k as u32));
+        }
+        // The reported seams are edges of the mesh and are where the map is cut.
+        let edges: std::collections::HashSet<(u32, u32)> =
+            faces.iter().flat_map(|f| (0..3).map(move |c| (f[c].min(f[(c + 1) % 3]), f[c].max(f[(c + 1) % 3])))).collect();
+        assert!(charts.seams.iter().all(|s| edges.contains(&(s[0], s[1]))));
+        let cut = overlaps(&faces, uv).unwrap().seams;
+        assert_eq!(cut, charts.seams, "the map's seams are exactly the ones reported");
+    }
+}
+
+#[test]
+fn charts_do_not_depend_on_thread_scheduling() {
+    let (positions, faces) = torus(40, 14);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| unwrap_charts(&positions, &faces, &[], &[], &product_options(), &ChartBound::default(), None).unwrap())
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.unwrap.corner_uv, two.unwrap.corner_uv);
+    assert_eq!(one.seams, two.seams);
+}
+
+#[test]
+fn bounds_are_checked() {
+    let (positions, faces) = torus(12, 6);
+    let bad = ChartBound::default().with_l2_stretch(0.5);
+    assert!(unwrap_charts(&positions, &faces, &[], &[], &product_options(), &bad, None).is_err());
+    let bad = ChartBound::default().with_area(Some(f64::NAN));
+    assert!(unwrap_charts(&positions, &faces, &[], &[], &product_options(), &bad, None).is_err());
+}
