@@ -20,17 +20,6 @@ import arappp
 load_source_addon()
 import arap_pp_uv.operators as ops_mod
 
-def core_supports(**kw):
-    V = np.array([[0,0,0],[1,0,0],[1,1,0],[0,1,0],[0.5,0.5,0.1]], float)
-    F = np.array([[0,1,4],[1,2,4],[2,3,4],[3,0,4]])
-    try:
-        arappp.unwrap(V, F, **kw)
-        return True
-    except NotImplementedError:
-        return False
-NO_FLIP = core_supports(no_flip=True)
-PINS = core_supports(pins={0: (0.0, 0.0)})
-
 def seam_islands(ob):
     # Islands the seams define, computed from the mesh alone (independent of the add-on).
     me = ob.data
@@ -54,9 +43,7 @@ def seam_islands(ob):
 
 
 def check_flips(res):
-    """Zero flipped faces is the contract; while the core lacks no_flip, say so instead of passing."""
-    if res["flipped"] and not res["no_flip_supported"]:
-        pytest.xfail("{} flipped faces; this arappp build has no no_flip guarantee yet".format(res["flipped"]))
+    """Zero flipped faces is the contract of the default (no_flip) unwrap."""
     assert res["flipped"] == 0
 
 
@@ -70,7 +57,7 @@ bpy.ops.object.mode_set(mode='OBJECT')
 flipped, finite = flipped_and_finite(ob)
 uvs = [c for f in face_uvs(ob).values() for uv in f for c in uv]
 emit(dict(status=sorted(status), flipped=flipped, finite=finite, expected=expected,
-          uv_islands=uv_island_count(ob), summary=ops_mod.last_summary, no_flip_supported=NO_FLIP,
+          uv_islands=uv_island_count(ob), summary=ops_mod.last_summary,
           lo=min(uvs), hi=max(uvs)))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
@@ -114,7 +101,7 @@ status = bpy.ops.uv.arappp_unwrap()
 bpy.ops.object.mode_set(mode='OBJECT')
 flipped, finite = flipped_and_finite(ob)
 emit(dict(status=sorted(status), flipped=flipped, finite=finite, summary=ops_mod.last_summary,
-          faces=len(ob.data.polygons), seams=sum(e.use_seam for e in ob.data.edges), no_flip_supported=NO_FLIP))
+          faces=len(ob.data.polygons), seams=sum(e.use_seam for e in ob.data.edges)))
 """.format(path=str(path), seam_path=str(seam_path) if seam_path else None), tmp_path)
     assert res["status"] == ["FINISHED"]
     assert res["finite"]
@@ -163,16 +150,12 @@ for p in me.polygons:
 moved = sum(1 for f in before if before[f] != after[f])
 flipped, finite = flipped_and_finite(ob)
 emit(dict(status=sorted(status), pin_err=pin_err, pins_flag=pins_flag, moved=moved, faces=len(me.polygons),
-          finite=finite, flipped=flipped, summary=ops_mod.last_summary, pins_supported=PINS,
-          no_flip_supported=NO_FLIP))
+          finite=finite, flipped=flipped, summary=ops_mod.last_summary))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
     assert res["finite"]
     assert res["pins_flag"], "pin flags must survive"
-    if not res["pins_supported"]:
-        # The operator must then keep the whole island as it was rather than drop the pins.
-        assert res["moved"] == 0 and res["summary"]["failed"], res
-        pytest.skip("this arappp build has no pin support; the island kept its old UVs and was reported")
+    assert res["summary"]["failed"] == [], res
     assert res["pin_err"] < 1e-5
     assert res["moved"] > res["faces"] // 2
     check_flips(res)
