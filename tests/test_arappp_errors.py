@@ -316,3 +316,28 @@ class TestLocalDefects:
         assert "vertex 9 has a non-finite coordinate" in failed.error
         assert np.array_equal(np.delete(result.uv, around, axis=0), reference.uv)
         assert result.unwrapped_faces == len(f) - len(around)
+
+
+class TestTypedFields:
+    """``err.kind``, ``err.face`` and ``err.vertex`` come from the core's error variant, not its text."""
+
+    def test_an_out_of_range_index_names_its_face(self):
+        v, f = small()
+        f = f.copy()
+        f[7, 2] = 99
+        err = raises_mesh_error(arappp.lscm, v, f, pattern="face 7", kind="IndexOutOfRange")
+        assert (err.face, err.vertex) == (7, None)
+
+    def test_a_non_finite_coordinate_names_its_vertex(self):
+        v, f = with_nan(np.nan)
+        err = raises_mesh_error(arappp.lscm, v, f, pattern="vertex 5", kind="NonFiniteCoordinate")
+        assert (err.face, err.vertex) == (None, 5)
+
+    def test_a_seam_that_is_not_an_edge_names_its_first_vertex(self):
+        v, f = small()
+        err = raises_mesh_error(arappp.unwrap, v, f, seams=[[0, 15]], pattern="not an edge", kind="SeamNotAnEdge")
+        assert (err.face, err.vertex) == (None, 0)
+
+    def test_input_the_core_never_sees_names_no_element(self):
+        err = raises_mesh_error(arappp.unwrap, np.zeros((3, 2)), [[0, 1, 2]], pattern="shape", kind="InvalidInput")
+        assert (err.face, err.vertex) == (None, None)

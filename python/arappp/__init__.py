@@ -263,6 +263,7 @@ class Unwrap:
 def _input_error(message: str) -> MeshError:
     err = MeshError(message)
     err.kind = "InvalidInput"
+    err.face = err.vertex = None
     return err
 
 
@@ -395,6 +396,7 @@ def _check_island_errors(result: Unwrap, on_island_error: str) -> Unwrap:
             "pass on_island_error='keep' to get the other islands"
         )
         err.kind = island.error_kind
+        err.face = err.vertex = None
         err.island = n
         err.result = result
         raise err

@@ -18,10 +18,14 @@ class MeshError(ValueError):
     """The mesh or the options cannot be used as given.
 
     The message names the element at fault. ``kind`` is the core's error
-    variant (e.g. ``"NonManifoldEdge"``) or ``"InvalidInput"``.
+    variant (e.g. ``"NonManifoldEdge"``) or ``"InvalidInput"``; ``face`` and
+    ``vertex`` are the first face and vertex the variant names (from its own
+    fields, not its text), or None.
     """
 
     kind: str | None
+    face: int | None
+    vertex: int | None
     # Set only when raised for a failed island (on_island_error="raise"):
     island: int
     """Index of the first failed island in ``result.islands``."""

@@ -78,3 +78,148 @@ pub enum MeshError {
     #[error("pin {index} (vertex {vertex}, uv {uv:?}) is invalid: {reason}")]
     InvalidPin { index: usize, vertex: u32, uv: [f64; 2], reason: String },
 }
+
+impl MeshError {
+    /// The variant's name, e.g. `"NonManifoldEdge"`: what a caller branches on.
+    pub fn kind(&self) -> &'static str {
+        use MeshError::*;
+        match self {
+            Empty { .. } => "Empty",
+            IndexOutOfRange { .. } => "IndexOutOfRange",
+            NonFiniteCoordinate { .. } => "NonFiniteCoordinate",
+            RepeatedVertexInFace { .. } => "RepeatedVertexInFace",
+            DuplicateFace { .. } => "DuplicateFace",
+            NonManifoldEdge { .. } => "NonManifoldEdge",
+            InconsistentOrientation { .. } => "InconsistentOrientation",
+            NonManifoldVertex { .. } => "NonManifoldVertex",
+            UnreferencedVertex { .. } => "UnreferencedVertex",
+            ClosedMesh { .. } => "ClosedMesh",
+            MultipleComponents { .. } => "MultipleComponents",
+            MultipleBoundaries { .. } => "MultipleBoundaries",
+            NotADisk { .. } => "NotADisk",
+            NonOrientable { .. } => "NonOrientable",
+            InvalidFixedVertex { .. } => "InvalidFixedVertex",
+            NoFlipFreeMap { .. } => "NoFlipFreeMap",
+            InvalidOption(_) => "InvalidOption",
+            ShapeMismatch(_) => "ShapeMismatch",
+            Factorization(_) => "Factorization",
+            NonFiniteResult { .. } => "NonFiniteResult",
+            SeamNotAnEdge { .. } => "SeamNotAnEdge",
+            ClosedIsland { .. } => "ClosedIsland",
+            CutFailed { .. } => "CutFailed",
+            InvalidPin { .. } => "InvalidPin",
+        }
+    }
+
+    /// The face the error names first, if it names one.
+    pub fn face(&self) -> Option<usize> {
+        use MeshError::*;
+        match self {
+            IndexOutOfRange { face, .. } | RepeatedVertexInFace { face, .. } | NonOrientable { face } => Some(*face),
+            DuplicateFace { first, .. } | InconsistentOrientation { first, .. } => Some(*first),
+            NonManifoldEdge { faces, .. } => faces.first().copied(),
+            NoFlipFreeMap { face, .. } => *face,
+            Empty { .. }
+            | NonFiniteCoordinate { .. }
+            | NonManifoldVertex { .. }
+            | UnreferencedVertex { .. }
+            | ClosedMesh { .. }
+            | MultipleComponents { .. }
+            | MultipleBoundaries { .. }
+            | NotADisk { .. }
+            | InvalidFixedVertex { .. }
+            | InvalidOption(_)
+            | ShapeMismatch(_)
+            | Factorization(_)
+            | NonFiniteResult { .. }
+            | SeamNotAnEdge { .. }
+            | ClosedIsland { .. }
+            | CutFailed { .. }
+            | InvalidPin { .. } => None,
+        }
+    }
+
+    /// The vertex the error names first, if it names one (an edge's first end).
+    pub fn vertex(&self) -> Option<u32> {
+        use MeshError::*;
+        match self {
+            NonFiniteCoordinate { vertex, .. } => u32::try_from(*vertex).ok(),
+            RepeatedVertexInFace { vertex, .. }
+            | NonManifoldVertex { vertex, .. }
+            | UnreferencedVertex { vertex }
+            | InvalidFixedVertex { vertex }
+            | NonFiniteResult { vertex }
+            | InvalidPin { vertex, .. } => Some(*vertex),
+            NonManifoldEdge { a, .. } | InconsistentOrientation { a, .. } | SeamNotAnEdge { a, .. } => Some(*a),
+            Empty { .. }
+            | IndexOutOfRange { .. }
+            | DuplicateFace { .. }
+            | ClosedMesh { .. }
+            | MultipleComponents { .. }
+            | MultipleBoundaries { .. }
+            | NotADisk { .. }
+            | NonOrientable { .. }
+            | NoFlipFreeMap { .. }
+            | InvalidOption(_)
+            | ShapeMismatch(_)
+            | Factorization(_)
+            | ClosedIsland { .. }
+            | CutFailed { .. } => None,
+        }
+    }
+
+    /// The island the error names, if it names one.
+    pub fn island(&self) -> Option<usize> {
+        match self {
+            MeshError::ClosedIsland { island, .. } | MeshError::CutFailed { island, .. } => Some(*island),
+            _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MeshError::{self, *};
+
+    #[test]
+    fn kind_is_the_variant_name() {
+        let s = || String::from("x");
+        let all: Vec<MeshError> = vec![
+            Empty { vertices: 0, faces: 0 },
+            IndexOutOfRange { face: 1, index: 9, vertex_count: 3 },
+            NonFiniteCoordinate { vertex: 2, position: [f64::NAN; 3] },
+            RepeatedVertexInFace { face: 1, vertex: 2, corners: [2, 2, 3] },
+            DuplicateFace { first: 1, second: 2, vertices: [0, 1, 2] },
+            NonManifoldEdge { a: 1, b: 2, face_count: 3, faces: vec![4, 5, 6] },
+            InconsistentOrientation { a: 1, b: 2, first: 3, second: 4 },
+            NonManifoldVertex { vertex: 7, fans: 2 },
+            UnreferencedVertex { vertex: 7 },
+            ClosedMesh { genus: 0 },
+            MultipleComponents { count: 2 },
+            MultipleBoundaries { count: 2, loop_lengths: vec![3, 4] },
+            NotADisk { euler: 0, boundaries: 1, genus: 1 },
+            NonOrientable { face: 3 },
+            InvalidFixedVertex { vertex: 7 },
+            NoFlipFreeMap { face: Some(5), reason: s() },
+            InvalidOption(s()),
+            ShapeMismatch(s()),
+            Factorization(s()),
+            NonFiniteResult { vertex: 7 },
+            SeamNotAnEdge { a: 1, b: 2 },
+            ClosedIsland { island: 3, genus: 0, boundaries: 0 },
+            CutFailed { island: 3, genus: 1, boundaries: 0, reason: s() },
+            InvalidPin { index: 0, vertex: 7, uv: [0.0; 2], reason: s() },
+        ];
+        for e in &all {
+            let debug = format!("{e:?}");
+            assert!(debug.starts_with(e.kind()) && !debug[e.kind().len()..].starts_with(char::is_alphanumeric), "{debug}");
+        }
+        assert_eq!(all[1].face(), Some(1));
+        assert_eq!(all[5].face(), Some(4));
+        assert_eq!(all[5].vertex(), Some(1));
+        assert_eq!(all[2].vertex(), Some(2));
+        assert_eq!(all[15].face(), Some(5));
+        assert_eq!(all[21].island(), Some(3));
+        assert_eq!(all[0].face(), None);
+    }
+}

@@ -49,17 +49,27 @@ impl From<core::MeshError> for Failure {
 
 /// The variant name of a core error, taken from its derived `Debug` so new
 /// variants need no change here.
-fn error_kind(e: &core::MeshError) -> String {
-    let debug = format!("{e:?}");
-    let end = debug.find(|c: char| !c.is_alphanumeric() && c != '_').unwrap_or(debug.len());
-    debug[..end].to_string()
-}
-
 fn mesh_error(py: Python<'_>, message: String, kind: &str) -> PyErr {
     let err = MeshError::new_err(message);
     // Setting an attribute on a fresh exception instance cannot fail in
     // practice; if it did, the exception without `kind` is still the right one.
-    let _ = err.value(py).setattr("kind", kind);
+    let value = err.value(py);
+    let _ = value.setattr("kind", kind);
+    let _ = value.setattr("face", py.None());
+    let _ = value.setattr("vertex", py.None());
+    err
+}
+
+/// A core error as the Python exception: its message, and `kind`, `face` and
+/// `vertex` from the variant's own fields (None where it names none).
+fn core_error(py: Python<'_>, e: &core::MeshError) -> PyErr {
+    let err = mesh_error(py, e.to_string(), e.kind());
+    let value = err.value(py);
+    let _ = value.setattr("face", e.face());
+    let _ = value.setattr("vertex", e.vertex());
+    if let Some(island) = e.island() {
+        let _ = value.setattr("island", island);
+    }
     err
 }
 
@@ -70,7 +80,7 @@ fn input_error(py: Python<'_>, message: String) -> PyErr {
 impl Failure {
     fn into_pyerr(self, py: Python<'_>) -> PyErr {
         match self {
-            Failure::Core(e) => mesh_error(py, e.to_string(), &error_kind(&e)),
+            Failure::Core(e) => core_error(py, &e),
             Failure::Input(msg) => input_error(py, msg),
             Failure::Panic(msg) => {
                 PyRuntimeError::new_err(format!("arappp-core panicked: {msg} (this is a bug in arappp; please report it with the mesh)"))
@@ -248,7 +258,7 @@ fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, Py
         match &island.error {
             Some(e) => {
                 i.set_item("error", e.to_string())?;
-                i.set_item("error_kind", error_kind(e))?;
+                i.set_item("error_kind", e.kind())?;
             }
             None => {
                 i.set_item("error", py.None())?;
