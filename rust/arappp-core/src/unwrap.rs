@@ -520,6 +520,21 @@ fn to_input_ids(e: MeshError, island: &Island, to_island: Option<&[u32]>) -> Mes
         NonOrientable { face } => NonOrientable { face: f(face) },
         InvalidFixedVertex { vertex } => InvalidFixedVertex { vertex: v(vertex) },
         NonFiniteResult { vertex } => NonFiniteResult { vertex: v(vertex) },
-        other => other,
+        NoFlipFreeMap { face, reason } => NoFlipFreeMap { face: face.map(f), reason },
+        IndexOutOfRange { face, index, vertex_count } => IndexOutOfRange { face: f(face), index, vertex_count },
+        NonFiniteCoordinate { vertex, position } => NonFiniteCoordinate { vertex: v(vertex as u32) as usize, position },
+        SeamNotAnEdge { a, b } => SeamNotAnEdge { a: v(a), b: v(b) },
+        InvalidPin { index, vertex, uv, reason } => InvalidPin { index, vertex: v(vertex), uv, reason },
+        // Nothing in these names an element of the island.
+        e @ (Empty { .. }
+        | ClosedMesh { .. }
+        | MultipleComponents { .. }
+        | MultipleBoundaries { .. }
+        | NotADisk { .. }
+        | InvalidOption(_)
+        | ShapeMismatch(_)
+        | Factorization(_)
+        | ClosedIsland { .. }
+        | CutFailed { .. }) => e,
     }
 }

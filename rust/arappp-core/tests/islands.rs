@@ -716,3 +716,26 @@ fn no_island_unwrapped_has_no_metrics() {
     assert_eq!(u.metrics, None);
     assert_eq!(u.unwrapped_faces, 0);
 }
+
+#[test]
+fn an_island_error_names_the_input_face_not_the_island_local_one() {
+    // A 2×2 grid (8 faces), then a separate island of one collinear triangle (input face 8).
+    let mut positions: Vec<[f64; 3]> = (0..9).map(|i| [(i % 3) as f64, (i / 3) as f64, 0.0]).collect();
+    let mut faces: Vec<[u32; 3]> = Vec::new();
+    for j in 0..2u32 {
+        for i in 0..2u32 {
+            let a = j * 3 + i;
+            faces.push([a, a + 1, a + 4]);
+            faces.push([a, a + 4, a + 3]);
+        }
+    }
+    positions.extend([[5.0, 0.0, 0.0], [6.0, 0.0, 0.0], [7.0, 0.0, 0.0]]);
+    faces.push([9, 10, 11]);
+    let r = unwrap(&positions, &faces, &[], &[], &Options::default().with_no_flip(true)).unwrap();
+    let bad = r.islands.iter().find(|i| i.error.is_some()).expect("the collinear island fails");
+    assert_eq!(bad.faces, vec![8]);
+    match &bad.error {
+        Some(MeshError::NoFlipFreeMap { face: Some(8), .. }) => {}
+        other => panic!("expected NoFlipFreeMap naming input face 8, got {other:?}"),
+    }
+}
