@@ -102,19 +102,20 @@ impl Lscm {
         topology.require_genus_zero_with_boundary()?;
         let pins = match pins {
             Some(p) => {
-                for &(v, uv) in &p {
-                    if v as usize >= positions.len() || !uv.iter().all(|c| c.is_finite()) {
-                        return Err(MeshError::InvalidFixedVertex { vertex: v });
+                for (index, &(vertex, uv)) in p.iter().enumerate() {
+                    if vertex as usize >= positions.len() || !uv.iter().all(|c| c.is_finite()) {
+                        let reason = "the vertex is out of range or the UV is not finite".to_string();
+                        return Err(MeshError::InvalidPin { index, vertex, uv, reason });
                     }
                 }
-                if p[0].0 == p[1].0 {
-                    return Err(MeshError::InvalidOption(format!("LSCM needs two distinct pinned vertices, got {} twice", p[0].0)));
+                let (vertex, uv) = p[1];
+                if p[0].0 == vertex {
+                    let reason = "LSCM needs two distinct pinned vertices, and pin 0 is on the same one".to_string();
+                    return Err(MeshError::InvalidPin { index: 1, vertex, uv, reason });
                 }
-                if p[0].1 == p[1].1 {
-                    return Err(MeshError::InvalidOption(format!(
-                        "LSCM pins {} and {} have the same UV {:?}; the map would collapse",
-                        p[0].0, p[1].0, p[0].1
-                    )));
+                if p[0].1 == uv {
+                    let reason = format!("pin 0 (vertex {}) has the same UV; the map would collapse", p[0].0);
+                    return Err(MeshError::InvalidPin { index: 1, vertex, uv, reason });
                 }
                 p
             }

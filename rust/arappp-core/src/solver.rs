@@ -179,18 +179,21 @@ impl Solver {
         } else {
             topo.require_disk()?;
         }
-        for &(v, uv) in pins {
-            if v as usize >= positions.len() || !(uv[0].is_finite() && uv[1].is_finite()) {
-                return Err(MeshError::InvalidOption(format!("pin on vertex {v} at {uv:?} is out of range or not finite")));
+        for (index, &(vertex, uv)) in pins.iter().enumerate() {
+            if vertex as usize >= positions.len() || !(uv[0].is_finite() && uv[1].is_finite()) {
+                let reason = "the vertex is out of range or the UV is not finite".to_string();
+                return Err(MeshError::InvalidPin { index, vertex, uv, reason });
             }
         }
         // Found by fuzzing: one vertex pinned to two UVs was accepted and
         // silently held at one of them; no map satisfies both.
-        let mut by_vertex: Vec<(u32, [u64; 2])> = pins.iter().map(|&(v, uv)| (v, uv.map(f64::to_bits))).collect();
+        let mut by_vertex: Vec<(u32, [u64; 2], usize)> =
+            pins.iter().enumerate().map(|(k, &(v, uv))| (v, uv.map(f64::to_bits), k)).collect();
         by_vertex.sort_unstable();
         if let Some(w) = by_vertex.windows(2).find(|w| w[0].0 == w[1].0 && w[0].1.map(f64::from_bits) != w[1].1.map(f64::from_bits)) {
-            let (a, b) = (w[0].1.map(f64::from_bits), w[1].1.map(f64::from_bits));
-            return Err(MeshError::InvalidOption(format!("vertex {} is pinned to two UVs, {a:?} and {b:?}", w[0].0)));
+            let (a, (vertex, b, index)) = (w[0].1.map(f64::from_bits), (w[1].0, w[1].1.map(f64::from_bits), w[1].2));
+            let reason = format!("the vertex is also pinned at {a:?}");
+            return Err(MeshError::InvalidPin { index, vertex, uv: b, reason });
         }
         let mut lengths = corner_lengths(positions, faces);
         mollify(&mut lengths);
@@ -981,10 +984,12 @@ pub(crate) fn arappp_with_topology(
 ) -> Result<DiskResult, MeshError> {
     let loops = topo.boundary_loops.len();
     if loops > 1 {
-        if !pins.is_empty() {
-            return Err(MeshError::InvalidOption(format!(
-                "pins on an island with {loops} boundary loops (§4.5 holes) are not supported yet; add a seam from each hole to the outer boundary"
-            )));
+        if let Some(&(vertex, uv)) = pins.first() {
+            let reason = format!(
+                "pins on an island with {loops} boundary loops (§4.5 holes) are not supported here; unwrap() cuts such an island \
+                 open between its holes, or add a seam from each hole to the outer boundary"
+            );
+            return Err(MeshError::InvalidPin { index: 0, vertex, uv, reason });
         }
         return crate::holes::arappp_multi_boundary(positions, faces, options);
     }

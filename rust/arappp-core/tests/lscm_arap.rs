@@ -160,10 +160,10 @@ fn lscm_given_pins_are_kept_and_bad_pins_rejected() {
     let r = lscm(&pos, &faces, Some(pins)).unwrap();
     assert_eq!(r.uv[3], [1.0, 2.0]);
     assert_eq!(r.uv[20], [-4.0, 0.5]);
-    assert!(matches!(lscm(&pos, &faces, Some([(3, [0.0, 0.0]), (3, [1.0, 0.0])])), Err(MeshError::InvalidOption(_))));
+    assert!(matches!(lscm(&pos, &faces, Some([(3, [0.0, 0.0]), (3, [1.0, 0.0])])), Err(MeshError::InvalidPin { index: 1, vertex: 3, .. })));
     assert!(matches!(
         lscm(&pos, &faces, Some([(3, [0.0, 0.0]), (100_000, [1.0, 0.0])])),
-        Err(MeshError::InvalidFixedVertex { vertex: 100_000 })
+        Err(MeshError::InvalidPin { index: 1, vertex: 100_000, .. })
     ));
 }
 

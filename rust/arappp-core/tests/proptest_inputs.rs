@@ -129,7 +129,7 @@ fn regression_one_vertex_pinned_to_two_uvs() {
     for no_flip in [false, true] {
         let options = Options::default().with_no_flip(no_flip);
         let got = arappp_core::solver::arappp_with_pins(&c.positions, &c.faces, &two, &options);
-        assert!(matches!(got, Err(MeshError::InvalidOption(_))), "{got:?}");
+        assert!(matches!(got, Err(MeshError::InvalidPin { vertex: 10, .. })), "{got:?}");
         let same = [(10, [-3.1, -3.1]), (10, [-3.1, -3.1]), (0, [0.0, 0.0])];
         let r = arappp_core::solver::arappp_with_pins(&c.positions, &c.faces, &same, &options).unwrap();
         assert_eq!((r.uv[10], r.uv[0]), ([-3.1, -3.1], [0.0, 0.0]));
