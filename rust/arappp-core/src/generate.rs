@@ -1,7 +1,7 @@
 //! Meshes the project generates itself, so tests, benchmarks and the demo
 //! need no external files: planar disks, height-field bumps, developable
-//! patches. All are disk-topology, counter-clockwise seen from +z (or from
-//! outside).
+//! patches, and a closed torus. All but the torus are disk-topology; all are
+//! counter-clockwise seen from +z (or from outside).
 
 use std::f64::consts::PI;
 
@@ -140,4 +140,27 @@ pub fn compact(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Generated {
         })
         .collect();
     Generated { positions: out, faces }
+}
+
+/// A closed genus-1 torus: `n_major` × `n_minor` quads, two triangles each,
+/// tube radius `r_minor` around a circle of radius `r_major`; vertex (i, j)
+/// (i around the circle, j around the tube) is i·n_minor + j.
+pub fn torus(n_major: usize, n_minor: usize, r_major: f64, r_minor: f64) -> Generated {
+    let mut positions = Vec::with_capacity(n_major * n_minor);
+    for i in 0..n_major {
+        for j in 0..n_minor {
+            let (u, v) = (2.0 * PI * i as f64 / n_major as f64, 2.0 * PI * j as f64 / n_minor as f64);
+            let r = r_major + r_minor * v.cos();
+            positions.push([r * u.cos(), r * u.sin(), r_minor * v.sin()]);
+        }
+    }
+    let id = |i: usize, j: usize| ((i % n_major) * n_minor + j % n_minor) as u32;
+    let mut faces = Vec::with_capacity(2 * n_major * n_minor);
+    for i in 0..n_major {
+        for j in 0..n_minor {
+            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Generated { positions, faces }
 }

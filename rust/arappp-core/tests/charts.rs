@@ -3,24 +3,10 @@
 //! depend on thread scheduling.
 use arappp_core::{distortion, overlaps, unwrap_charts, ChartBound, GlobalSystem, InitialMap, Options};
 
-/// A closed genus-1 torus, faces counter-clockwise seen from outside.
+/// A closed genus-1 torus, tube 0.35 around a circle of radius 1.
 fn torus(n_major: usize, n_minor: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let mut positions = Vec::new();
-    for i in 0..n_major {
-        for j in 0..n_minor {
-            let (u, w) = (std::f64::consts::TAU * i as f64 / n_major as f64, std::f64::consts::TAU * j as f64 / n_minor as f64);
-            positions.push([(1.0 + 0.35 * w.cos()) * u.cos(), (1.0 + 0.35 * w.cos()) * u.sin(), 0.35 * w.sin()]);
-        }
-    }
-    let id = |a: usize, b: usize| ((a % n_major) * n_minor + (b % n_minor)) as u32;
-    let mut faces = Vec::new();
-    for a in 0..n_major {
-        for b in 0..n_minor {
-            faces.push([id(a, b), id(a + 1, b), id(a + 1, b + 1)]);
-            faces.push([id(a, b), id(a + 1, b + 1), id(a, b + 1)]);
-        }
-    }
-    (positions, faces)
+    let t = arappp_core::generate::torus(n_major, n_minor, 1.0, 0.35);
+    (t.positions, t.faces)
 }
 
 fn product_options() -> Options {

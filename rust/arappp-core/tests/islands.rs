@@ -52,26 +52,10 @@ fn cylinder(n: usize, m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     (p, f)
 }
 
-/// A closed torus (genus 1): n around the axis × m around the tube.
+/// A torus (genus 1), tube 0.7 around a circle of radius 2.
 fn torus(n: usize, m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let (big, small) = (2.0, 0.7);
-    let mut p = Vec::new();
-    for i in 0..n {
-        for j in 0..m {
-            let (u, v) = (2.0 * PI * i as f64 / n as f64, 2.0 * PI * j as f64 / m as f64);
-            let r = big + small * v.cos();
-            p.push([r * u.cos(), r * u.sin(), small * v.sin()]);
-        }
-    }
-    let id = |i: usize, j: usize| ((i % n) * m + j % m) as u32;
-    let mut f = Vec::new();
-    for i in 0..n {
-        for j in 0..m {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    (p, f)
+    let t = arappp_core::generate::torus(n, m, 2.0, 0.7);
+    (t.positions, t.faces)
 }
 
 /// A closed genus-0 surface: a subdivided octahedron on an ellipsoid with
