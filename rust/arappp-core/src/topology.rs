@@ -168,8 +168,9 @@ pub fn check_face_indices(vertex_count: usize, faces: &[[u32; 3]]) -> Result<(),
     Ok(())
 }
 
-/// Rejects two faces on the same three vertices (in any order).
-pub fn check_duplicate_faces(faces: &[[u32; 3]]) -> Result<(), MeshError> {
+/// Every face as (its vertices sorted, its id), sorted: faces on the same
+/// three vertices, in either orientation, end up side by side.
+pub(crate) fn sorted_face_keys(faces: &[[u32; 3]]) -> Vec<([u32; 3], u32)> {
     let mut keyed: Vec<([u32; 3], u32)> = faces
         .iter()
         .enumerate()
@@ -180,6 +181,12 @@ pub fn check_duplicate_faces(faces: &[[u32; 3]]) -> Result<(), MeshError> {
         })
         .collect();
     keyed.sort_unstable();
+    keyed
+}
+
+/// Rejects two faces on the same three vertices (in any order).
+pub fn check_duplicate_faces(faces: &[[u32; 3]]) -> Result<(), MeshError> {
+    let keyed = sorted_face_keys(faces);
     for w in keyed.windows(2) {
         if w[0].0 == w[1].0 {
             let (first, second) = (w[0].1 as usize, w[1].1 as usize);

@@ -309,16 +309,7 @@ fn split_islands(positions: &[[f64; 3]], faces: &[[u32; 3]], seams: &[[u32; 2]])
 /// Groups (of two or more) of faces on the same three vertices, each group
 /// increasing, groups by their first face.
 fn duplicate_groups(faces: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    let mut keyed: Vec<([u32; 3], u32)> = faces
-        .iter()
-        .enumerate()
-        .map(|(f, face)| {
-            let mut k = *face;
-            k.sort_unstable();
-            (k, f as u32)
-        })
-        .collect();
-    keyed.sort_unstable();
+    let keyed = crate::topology::sorted_face_keys(faces);
     let mut groups = Vec::new();
     let mut s = 0;
     while s < keyed.len() {
