@@ -123,39 +123,24 @@ def demo_suzanne(levels):
 
 
 def closed_islands(ob):
-    """Islands (faces joined across non-seam edges) with no boundary edge and no seam edge."""
+    """Islands (as Blender's Unwrap splits them: seams, non-manifold edges; `arappp.face_islands`) with no
+    boundary edge and no seam edge, as arrays of face indices."""
     import numpy as np
+    import arappp
     me = ob.data
     n_poly, n_edge = len(me.polygons), len(me.edges)
-    totals = np.empty(n_poly, np.int64)
-    me.polygons.foreach_get("loop_total", totals)
-    loop_edge = np.empty(len(me.loops), np.int64)
+    starts = np.empty(n_poly, np.int32)
+    me.polygons.foreach_get("loop_start", starts)
+    loop_edge = np.empty(len(me.loops), np.int32)
     me.loops.foreach_get("edge_index", loop_edge)
-    loop_face = np.repeat(np.arange(n_poly), totals)
     seam = np.zeros(n_edge, bool)
     me.edges.foreach_get("use_seam", seam)
-    uses = np.bincount(loop_edge, minlength=n_edge)
-    parent = np.arange(n_poly)
-
-    def find(x):
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-    first = {}
-    for f, e in zip(loop_face.tolist(), loop_edge.tolist()):
-        if seam[e] or uses[e] != 2:
-            continue
-        if e in first:
-            ra, rb = find(first[e]), find(f)
-            if ra != rb:
-                parent[ra] = rb
-        else:
-            first[e] = f
-    root = np.array([find(f) for f in range(n_poly)])
-    open_edge = seam | (uses != 2)
-    opened = set(root[loop_face[open_edge[loop_edge]]].tolist())
-    return sorted(set(root.tolist()) - opened)
+    face_start = np.append(starts, len(me.loops)).astype(np.int32)
+    # An island whose every edge is used by exactly two of its corners and is no seam has no boundary.
+    open_edge = seam | (np.bincount(loop_edge, minlength=n_edge) != 2)
+    islands = arappp.face_islands(face_start, loop_edge, seam=seam, edge_count=n_edge)
+    return [faces for faces in islands
+            if not open_edge[np.concatenate([loop_edge[face_start[f]:face_start[f + 1]] for f in faces])].any()]
 
 
 def cut_closed(objs, mode, distortion):

@@ -52,7 +52,28 @@ def run_in_blender(code, tmp, timeout=240, env_extra=None):
     return json.loads(results[-1]), out
 
 
+# The start of a subprocess body that drives the add-on's operator: bpy, the add-on from this
+# checkout (its module as ``ops_mod``, for ``last_summary``) and an empty scene.
+OPERATOR_PRELUDE = """
+import bpy, bmesh, numpy as np, arappp
+from blender_helpers import *
+load_source_addon()
+import arap_pp_uv.operators as ops_mod
+for o in list(bpy.data.objects):
+    bpy.data.objects.remove(o)
+"""
+
+
 # ---- used inside the subprocess ---------------------------------------------------------------
+
+def pin_loops(bm, pinned_verts):
+    """Pins every corner of the vertices in ``pinned_verts`` (index -> (u, v)) at that UV."""
+    uvl = bm.loops.layers.uv.active
+    for f in bm.faces:
+        for l in f.loops:
+            if l.vert.index in pinned_verts:
+                l[uvl].uv = pinned_verts[l.vert.index]
+                l[uvl].pin_uv = True
 
 def emit(obj):
     print("RESULT:" + json.dumps(obj), flush=True)

@@ -3,19 +3,12 @@ Blender's packer, with the cuts marked as seams, pins held, and no polygon split
 
 import pytest
 
-from blender_helpers import SHARED_MESHES, run_in_blender
+from blender_helpers import OPERATOR_PRELUDE, SHARED_MESHES, run_in_blender
 
 pytest.importorskip("bpy", reason="bpy (Blender as a Python module) is not installed")
 pytest.importorskip("arappp", reason="the arappp binding is not installed (make develop)")
 
-PRELUDE = """
-import bpy, bmesh, numpy as np, arappp
-from blender_helpers import *
-load_source_addon()
-import arap_pp_uv.operators as ops_mod
-for o in list(bpy.data.objects):
-    bpy.data.objects.remove(o)
-
+PRELUDE = OPERATOR_PRELUDE + """
 def loop_triangle_uvs(ob):
     me = ob.data
     me.calc_loop_triangles()

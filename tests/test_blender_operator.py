@@ -122,14 +122,9 @@ for v in ob.data.vertices:
 bpy.ops.object.mode_set(mode='EDIT')
 bpy.ops.mesh.select_all(action='SELECT')
 bm = bmesh.from_edit_mesh(ob.data)
-uvl = bm.loops.layers.uv.active
 corners = sorted(bm.verts, key=lambda v: (v.co.x, v.co.y))
 pinned_verts = {corners[0].index: (0.1, 0.2), corners[-1].index: (0.9, 0.7)}
-for f in bm.faces:
-    for l in f.loops:
-        if l.vert.index in pinned_verts:
-            l[uvl].uv = pinned_verts[l.vert.index]
-            l[uvl].pin_uv = True
+pin_loops(bm, pinned_verts)
 bmesh.update_edit_mesh(ob.data)
 bpy.ops.object.mode_set(mode='OBJECT')
 before = face_uvs(ob)
@@ -498,15 +493,10 @@ bpy.ops.object.mode_set(mode='EDIT')
 bpy.ops.mesh.select_all(action='SELECT')
 bm = bmesh.from_edit_mesh(ob.data)
 bm.faces.ensure_lookup_table()
-uvl = bm.loops.layers.uv.active
 # One quad's four corners pinned at their (x, y) mirrored in x: both its triangles must flip.
 quad = bm.faces[27]
 pinned_verts = {v.index: (0.5 - 0.25 * v.co.x, 0.5 + 0.25 * v.co.y) for v in quad.verts}
-for f in bm.faces:
-    for l in f.loops:
-        if l.vert.index in pinned_verts:
-            l[uvl].uv = pinned_verts[l.vert.index]
-            l[uvl].pin_uv = True
+pin_loops(bm, pinned_verts)
 bmesh.update_edit_mesh(ob.data)
 bpy.ops.object.mode_set(mode='OBJECT')
 enter_edit([ob])

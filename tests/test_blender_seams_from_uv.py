@@ -3,19 +3,12 @@ marked edges (through Blender's own Seams from Islands) before the unwrap."""
 
 import pytest
 
-from blender_helpers import run_in_blender
+from blender_helpers import OPERATOR_PRELUDE, run_in_blender
 
 pytest.importorskip("bpy", reason="bpy (Blender as a Python module) is not installed")
 pytest.importorskip("arappp", reason="the arappp binding is not installed (make develop)")
 
-PRELUDE = """
-import bpy, bmesh
-from blender_helpers import *
-load_source_addon()
-import arap_pp_uv.operators as ops_mod
-for o in list(bpy.data.objects):
-    bpy.data.objects.remove(o)
-"""
+PRELUDE = OPERATOR_PRELUDE
 
 
 @pytest.mark.parametrize("sync", [True, False], ids=["uv_sync_on", "uv_sync_off"])

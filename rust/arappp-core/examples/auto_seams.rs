@@ -1,37 +1,45 @@
 //! Auto Seams on meshes from the command line: charts, seam length and the
 //! §3.2 metrics per mesh, with the product's options.
-//! `cargo run --release -p arappp-core --example auto_seams -- MESH... [--l2 1.1] [--area 0.05] [--merge 16] [--phases]`
+//! `cargo run --release -p arappp-core --example auto_seams -- MESH... [--l2 1.1] [--area 0.05|none] [--merge 16] [--phases]`
 use arappp_core::{io, unwrap_charts, ChartBound, GlobalSystem, InitialMap, Options};
 use std::path::Path;
 use std::time::Instant;
 
+/// Removes `flag VALUE` from `args` and parses VALUE; a missing or bad value
+/// is a one-line error.
+fn take<T: std::str::FromStr>(args: &mut Vec<String>, flag: &str, what: &str) -> Option<T> {
+    let i = args.iter().position(|a| a == flag)?;
+    let value = args.get(i + 1).and_then(|v| v.parse().ok()).unwrap_or_else(|| {
+        eprintln!("{flag} takes {what}");
+        std::process::exit(2)
+    });
+    args.drain(i..i + 2);
+    Some(value)
+}
+
 fn main() {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     let mut bound = ChartBound::default();
-    if let Some(i) = args.iter().position(|a| a == "--l2") {
-        let value = args.get(i + 1).and_then(|v| v.parse().ok()).unwrap_or_else(|| {
-            eprintln!("--l2 takes a number");
-            std::process::exit(2)
-        });
-        bound = bound.with_l2_stretch(value);
-        args.drain(i..i + 2);
+    if let Some(l2) = take(&mut args, "--l2", "a number >= 1") {
+        bound = bound.with_l2_stretch(l2);
     }
-    if let Some(i) = args.iter().position(|a| a == "--merge") {
-        let value = args.get(i + 1).and_then(|v| v.parse().ok()).unwrap_or_else(|| {
-            eprintln!("--merge takes a number of rounds");
-            std::process::exit(2)
-        });
-        bound = bound.with_merge_rounds(value);
-        args.drain(i..i + 2);
+    if let Some(rounds) = take(&mut args, "--merge", "a number of rounds") {
+        bound = bound.with_merge_rounds(rounds);
     }
-    if let Some(i) = args.iter().position(|a| a == "--area") {
-        bound = bound.with_area(args.get(i + 1).and_then(|v| v.parse().ok()));
-        args.drain(i..i + 2);
+    if let Some(area) = take::<String>(&mut args, "--area", "a number or none") {
+        bound = bound.with_area(if area == "none" {
+            None
+        } else {
+            Some(area.parse().unwrap_or_else(|_| {
+                eprintln!("--area takes a number or none");
+                std::process::exit(2)
+            }))
+        });
     }
     let phases = args.iter().any(|a| a == "--phases");
     args.retain(|a| a != "--phases");
     if args.is_empty() {
-        eprintln!("usage: auto_seams MESH... [--l2 BOUND]");
+        eprintln!("usage: auto_seams MESH... [--l2 BOUND] [--area BOUND|none] [--merge ROUNDS] [--phases]");
         std::process::exit(2);
     }
     let options = Options::default().with_global_system(GlobalSystem::Auto).with_initial_map(InitialMap::Auto).with_no_flip(true);

@@ -19,7 +19,6 @@
 //! See docs/DESIGN.md ("Auto Seams") for the measurements behind the choices.
 
 use crate::error::MeshError;
-use crate::metrics::distortion;
 use crate::options::Options;
 use crate::overlap::overlaps;
 use crate::solver::Timings;
@@ -790,7 +789,6 @@ pub fn unwrap_charts(
     added.dedup();
     let seam_length = added.iter().map(|s| length(sub(positions[s[0] as usize], positions[s[1] as usize]))).sum();
 
-    let ok: Vec<u32> = charts.iter().filter(|(r, _)| r.error.is_none()).flat_map(|(r, _)| r.faces.iter().copied()).collect();
     let mut uv = search.uv;
     for (r, _) in charts.iter().filter(|(r, _)| r.error.is_none() && r.pins == 0) {
         match_surface_area(positions, faces, &r.faces, &mut uv);
@@ -801,25 +799,10 @@ pub fn unwrap_charts(
             uv[f as usize] = [[0.0; 2]; 3];
         }
     }
-    let metrics = if ok.is_empty() {
-        None
-    } else {
-        let ok_faces: Vec<[u32; 3]> = ok.iter().map(|&f| faces[f as usize]).collect();
-        let ok_uv: Vec<[[f64; 2]; 3]> = ok.iter().map(|&f| uv[f as usize]).collect();
-        Some(distortion(positions, &ok_faces, &ok_uv)?)
-    };
     let failed = charts.iter().filter(|(_, passes)| !passes).count();
-    let history = charts
-        .iter()
-        .filter(|(r, _)| r.error.is_none())
-        .max_by_key(|(r, _)| r.faces.len())
-        .map(|(r, _)| r.history.clone())
-        .unwrap_or_default();
-    let mut timings = search.timings;
-    timings.total = start.elapsed().as_secs_f64();
     let islands = charts.into_iter().map(|(r, _)| r).collect();
     let mut duplicate_faces = search.duplicates;
     duplicate_faces.sort_unstable();
-    let unwrap = Unwrap { corner_uv: uv, metrics, unwrapped_faces: ok.len(), duplicate_faces, history, islands, timings };
+    let unwrap = crate::unwrap::assemble(positions, faces, uv, islands, duplicate_faces, search.timings, start)?;
     Ok(Charts { unwrap, face_chart, seams: added, seam_length, failed })
 }

@@ -167,37 +167,44 @@ pub fn unwrap(
         .collect();
 
     let mut corner_uv = vec![[[0.0; 2]; 3]; faces.len()];
-    let mut ok_faces = Vec::new();
-    let mut ok_uv = Vec::new();
     let mut timings = Timings::default();
-    let mut largest: Option<&IslandReport> = None;
     for (report, uv) in &outcomes {
         // Every phase summed over islands; `total` stays the call's wall time.
         timings.add(&report.timings);
         if report.error.is_none() {
             for (i, &f) in report.faces.iter().enumerate() {
                 corner_uv[f as usize] = uv[i];
-                ok_faces.push(faces[f as usize]);
-                ok_uv.push(uv[i]);
-            }
-            if largest.is_none_or(|l| l.faces.len() < report.faces.len()) {
-                largest = Some(report);
             }
         }
     }
+    let islands = outcomes.into_iter().map(|o| o.0).collect();
+    assemble(positions, faces, corner_uv, islands, duplicate_faces, timings, start)
+}
+
+/// The [`Unwrap`] of islands that are solved and whose UVs are in `corner_uv`:
+/// the metrics over the islands that worked, their face count, and the
+/// history of the largest of them (the first, among equals).
+pub(crate) fn assemble(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    corner_uv: Vec<[[f64; 2]; 3]>,
+    islands: Vec<IslandReport>,
+    duplicate_faces: Vec<Vec<u32>>,
+    mut timings: Timings,
+    start: Instant,
+) -> Result<Unwrap, MeshError> {
+    let ok = || islands.iter().filter(|r| r.error.is_none());
+    let ok_faces: Vec<[u32; 3]> = ok().flat_map(|r| r.faces.iter().map(|&f| faces[f as usize])).collect();
+    let ok_uv: Vec<[[f64; 2]; 3]> = ok().flat_map(|r| r.faces.iter().map(|&f| corner_uv[f as usize])).collect();
     // No face unwrapped: no figure at all, rather than zeros that read as a perfect map.
     let metrics = if ok_faces.is_empty() { None } else { Some(distortion(positions, &ok_faces, &ok_uv)?) };
+    let largest = ok().fold(None, |best: Option<&IslandReport>, r| match best {
+        Some(b) if b.faces.len() >= r.faces.len() => Some(b),
+        _ => Some(r),
+    });
     let history = largest.map(|r| r.history.clone()).unwrap_or_default();
     timings.total = start.elapsed().as_secs_f64();
-    Ok(Unwrap {
-        corner_uv,
-        metrics,
-        unwrapped_faces: ok_faces.len(),
-        duplicate_faces,
-        history,
-        islands: outcomes.into_iter().map(|o| o.0).collect(),
-        timings,
-    })
+    Ok(Unwrap { corner_uv, metrics, unwrapped_faces: ok_faces.len(), duplicate_faces, history, islands, timings })
 }
 
 /// A piece of the input to unwrap on its own.
