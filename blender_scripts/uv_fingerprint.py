@@ -29,7 +29,8 @@ sys.path.insert(0, str(HERE.parent / "tests"))
 import compare_lib as cl  # noqa: E402
 import conftest as ct  # noqa: E402
 
-OPERATOR_MESHES = ("gen_bumps", "gen_holes", "gen_grid_hole", "gen_sphere", "shared/blob-closed", "shared/lion", "real/spot")
+OPERATOR_MESHES = ("gen_bumps", "gen_holes", "gen_grid_hole", "gen_sphere", "shared/blob-closed", "shared/lion", "real/spot",
+                   "gen_torus auto_seams", "real/spot auto_seams")
 
 
 def meshes():
@@ -48,6 +49,7 @@ def meshes():
     for m in cl.closed_meshes():
         prefix = "" if m.name.startswith("gen_") else "real/"
         out.append((prefix + m.name, m.V, m.F, {"auto_cut": True}))
+        out.append((prefix + m.name + " auto_seams", m.V, m.F, {"auto_seams": True}))
     return out
 
 
@@ -76,7 +78,8 @@ def operator_fingerprints(selected):
             continue
         cl.clear_scene()
         ob = cl.bpy_object(name, V, F, kw.get("seams"))
-        uv, _, summary = cl.operator_unwrap(ob, F, auto_cut=bool(kw.get("auto_cut", False)))
+        opts = {"auto_seams": True} if kw.get("auto_seams") else {"auto_cut": bool(kw.get("auto_cut", False))}
+        uv, _, summary = cl.operator_unwrap(ob, F, **opts)
         key = "operator/" + name
         res[key] = digest(uv) if "FINISHED" in summary["status"] else "status:" + ",".join(summary["status"])
         print("{:<28} {}".format(key, res[key]), flush=True)
