@@ -24,6 +24,7 @@ a progress bar) keep running.
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Mapping
 from typing import Any, Literal, TypedDict
 
@@ -38,9 +39,11 @@ __all__ = [
     "Charts",
     "DEFAULT_CHART_AREA_BOUND",
     "DEFAULT_CHART_L2_BOUND",
+    "CutMesh",
     "Distortion",
-    "Island",
+    "FaceDistortion",
     "IslandOverlap",
+    "IslandReport",
     "IterationRecord",
     "MeshError",
     "Metrics",
@@ -49,11 +52,17 @@ __all__ = [
     "Unwrap",
     "__version__",
     "arap",
+    "cut_along_seams",
     "distortion",
+    "face_distortion",
     "face_islands",
     "lscm",
     "overlaps",
+    "read_mesh",
+    "read_off",
+    "read_seams",
     "unwrap",
+    "uv_islands",
 ]
 
 Weights = Literal["uniform", "shape_preserving", "mean_value", "cotan", "intrinsic"]
@@ -155,8 +164,8 @@ class Timings(TypedDict):
 
 # eq=False: fields are numpy arrays, whose == is elementwise.
 @dataclasses.dataclass(frozen=True, eq=False)
-class Island:
-    """What happened to one island (a connected piece after cutting at seams)."""
+class IslandReport:
+    """What happened to one island of an unwrap (a connected piece after cutting at seams)."""
 
     faces: np.ndarray
     """Input face ids of the island, increasing, uint32."""
@@ -201,7 +210,7 @@ class Island:
 
     def __repr__(self) -> str:
         state = f"error={self.error!r}" if self.error else f"metrics={self.metrics}"
-        return f"Island(faces={self.face_count}, {state})"
+        return f"IslandReport(faces={self.face_count}, {state})"
 
 
 # eq=False: fields are numpy arrays, whose == is elementwise.
@@ -222,7 +231,7 @@ class Unwrap:
     own, so the rest of the mesh comes out as if the group were not there."""
     history: list[IterationRecord]
     """Per-iteration record of the largest island."""
-    islands: list[Island]
+    islands: list[IslandReport]
     timings: Timings
     charts: Charts | None = None
     """With ``auto_seams=True``: the chart of every face and the seams added; ``None`` otherwise."""
@@ -238,12 +247,12 @@ class Unwrap:
         return sum(island.pin_flips for island in self.islands)
 
     @property
-    def failed_islands(self) -> list[Island]:
+    def failed_islands(self) -> list[IslandReport]:
         return [island for island in self.islands if not island.ok]
 
     @property
-    def overlapping_islands(self) -> list[Island]:
-        """Islands whose UV boundary crosses itself (see :attr:`Island.overlaps`)."""
+    def overlapping_islands(self) -> list[IslandReport]:
+        """Islands whose UV boundary crosses itself (see :attr:`IslandReport.overlaps`)."""
         return [island for island in self.islands if island.overlaps]
 
     def __repr__(self) -> str:
@@ -346,7 +355,7 @@ def _island_crossings(faces: np.ndarray, native: dict) -> list[int]:
 def _result(native: dict, faces: np.ndarray | None = None) -> Unwrap:
     crossings = _island_crossings(faces, native) if faces is not None else [0] * len(native["islands"])
     islands = [
-        Island(
+        IslandReport(
             faces=i["faces"],
             metrics=i["metrics"],
             error=i["error"],
@@ -452,7 +461,7 @@ def unwrap(
         pins: vertex id -> (u, v): UVs the result must keep, exactly. With
             ``no_flip`` the map is flip-free whenever the pins allow it; pins
             mirrored against the surface force flips, reported per island in
-            ``Island.pin_flips`` (the island is still unwrapped).
+            ``IslandReport.pin_flips`` (the island is still unwrapped).
         weights: convex-combination weights of paper §3.1 / Table 1.
         fitting: family of the fitting matrix L (§4.2): ``"isometric"``
             (rotation), ``"conformal"`` (similarity) or ``"authalic"`` (det 1).
@@ -762,3 +771,153 @@ def face_islands(
         return islands
     dup = dup.astype(np.int64)
     return islands, [dup[a:b] for a, b in zip(dup_starts[:-1].tolist(), dup_starts[1:].tolist())]
+
+
+# ---- mesh files, cutting, UV islands, per-face distortion ----------------------------------------
+
+
+def read_mesh(path: str | os.PathLike) -> tuple[np.ndarray, np.ndarray]:
+    """An OBJ or OFF file as ``(vertices (V, 3) float64, faces (F, 3) int64)``, polygons fanned
+    from their first corner. OBJ ``vt`` entries are ignored.
+
+    Raises:
+        MeshError: ``kind == "InvalidFile"``; the message names the file and, for OFF, the line
+            (also in ``err.line``, 1-based, ``None`` when the parser does not know it).
+        OSError: the file cannot be read (``FileNotFoundError``, ``PermissionError``).
+    """
+    v, f = _arappp.read_mesh(os.fspath(path))
+    return v, f.astype(np.int64)
+
+
+def read_off(path: str | os.PathLike, *, triangulate: bool = True) -> tuple[np.ndarray, Any]:
+    """An OFF file: ``(vertices (V, 3) float64, faces)``.
+
+    With ``triangulate`` (the default) ``faces`` is (F, 3) int64, polygons fanned from their first
+    corner; without, it is the polygons as written, one int64 array of vertex ids per face (what
+    ``bpy.types.Mesh.from_pydata`` takes). Every face has 3 or more corners and only vertex ids of
+    the file, else MeshError (``kind == "InvalidFile"``, ``err.line`` the line at fault).
+    """
+    path = os.fspath(path)
+    if not str(path).lower().endswith(".off"):
+        raise _input_error(f"{path}: read_off reads .off files")
+    if triangulate:
+        return read_mesh(path)
+    v, start, corners = _arappp.read_off_polygons(path)
+    return v, np.split(corners.astype(np.int64), start[1:-1].astype(np.int64))
+
+
+def read_seams(path: str | os.PathLike) -> np.ndarray:
+    """The seam edges of a CGAL ``.selection.txt`` file, (S, 2) int64 vertex-id pairs (0-based).
+
+    Line 3 of the file holds them (lines 1 and 2 are selected vertices and faces); a file of fewer
+    lines has none. Raises MeshError (``kind == "InvalidFile"``, ``err.line == 3``) for an id that is
+    not a non-negative integer or an odd count, OSError when the file cannot be read.
+    """
+    return _arappp.read_seams(os.fspath(path)).astype(np.int64)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CutMesh:
+    """A mesh cut along seams (see :func:`cut_along_seams`)."""
+
+    faces: np.ndarray
+    """(F, 3) int64: the input faces, same order and corners, over cut vertices."""
+    original_vertex: np.ndarray
+    """(V',) int64, V' >= V: the input vertex of every cut vertex. Cut vertex ``v < V`` is the first
+    copy of input vertex ``v`` (an uncut mesh keeps its numbering); further copies follow."""
+    seam_count: int
+    """Distinct seam edges (every one an edge of the mesh)."""
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self.original_vertex.shape[0])
+
+
+def cut_along_seams(
+    faces: npt.ArrayLike, seams: npt.ArrayLike | None = None, *, vertex_count: int | None = None
+) -> CutMesh:
+    """Cuts a mesh open along seam edges, as :func:`unwrap` does before it flattens.
+
+    Two corners of one vertex stay one vertex when their faces are joined around it by edges that
+    are no seam and have exactly two faces: a seam gives every vertex on it one copy per side, a
+    non-manifold edge is opened like a seam, a bow-tie vertex gets one copy per fan.
+
+    Args:
+        faces: (F, 3) vertex ids.
+        seams: (S, 2) vertex-id pairs, either order, repeats allowed.
+        vertex_count: V; defaults to one more than the largest id in ``faces``.
+
+    Raises:
+        MeshError: a seam that is not an edge of the mesh (``kind == "SeamNotAnEdge"``), an id out
+            of range.
+    """
+    f = _indices(faces, "faces", 3)
+    s = _indices(seams if seams is not None else np.zeros((0, 2), np.uint32), "seams", 2)
+    if vertex_count is None:
+        vertex_count = int(f.max()) + 1 if f.size else 0
+    _check_count("vertex_count", vertex_count)
+    cut_faces, original, count = _arappp.cut_along_seams(int(vertex_count), f, s)
+    return CutMesh(faces=cut_faces.astype(np.int64), original_vertex=original.astype(np.int64), seam_count=int(count))
+
+
+def _corner_uv(uv: Any, face_count: int) -> np.ndarray:
+    u = _as_array(uv, "uv")
+    if u.size == 0 and face_count == 0:
+        u = u.reshape(0, 3, 2)
+    if u.dtype.kind not in "fiu" or u.ndim != 3 or u.shape[1:] != (3, 2):
+        raise _input_error(f"uv must be numbers of shape (F, 3, 2), got {u.dtype} {u.shape}")
+    return np.ascontiguousarray(u, dtype=np.float64)
+
+
+def uv_islands(faces: npt.ArrayLike, uv: npt.ArrayLike) -> np.ndarray:
+    """The UV island of every face of ANY per-corner map, (F,) int64, numbered by first face.
+
+    Two faces are in one island when they share a mesh edge that only they use and whose UVs agree
+    at both ends (within 1e-6 of the map's bounding-box diagonal): the islands Blender's
+    ``seams_from_islands`` and ``pack_islands`` see. Faces that touch at a vertex only are two
+    islands. The same islands as :attr:`Overlaps.face_island`, without the crossing search.
+    """
+    f = _indices(faces, "faces", 3)
+    u = _corner_uv(uv, f.shape[0])
+    vertex_count = int(f.max()) + 1 if f.size else 0
+    labels, _ = _arappp.uv_islands(vertex_count, f, u)
+    return labels.astype(np.int64)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class FaceDistortion:
+    """The §3.2 metrics face by face (see :func:`face_distortion`); arrays of length F."""
+
+    area_3d: np.ndarray
+    """3D area of every face."""
+    uv_area: np.ndarray
+    """Signed UV area (< 0: the face is reversed in UV)."""
+    angle: np.ndarray
+    """Mean |θ − φ| over the face's corners, radians."""
+    l2_stretch: np.ndarray
+    """Sander et al.'s L²(T) of the UV-to-surface map, sqrt((σ1² + σ2²) / 2), in the map's own
+    scale (1 when UV and surface have the same size and the face is an isometry)."""
+    sigma: np.ndarray
+    """(F, 2) singular values σ1 >= σ2 of the UV-to-surface Jacobian; σ1/σ2 (1 for a conformal
+    face) is the same for the surface-to-UV map."""
+    flipped: np.ndarray
+    """bool: reversed and not degenerate (what ``Metrics.flipped`` counts)."""
+    degenerate: np.ndarray
+    """bool: UV area (near) zero or not finite (what ``Metrics.degenerate`` counts)."""
+
+
+def face_distortion(vertices: npt.ArrayLike, faces: npt.ArrayLike, uv: npt.ArrayLike) -> FaceDistortion:
+    """The terms of :func:`distortion` for every face of ANY per-corner map (F, 3, 2).
+
+    Their aggregates are :func:`distortion`'s figures: ``angle`` is the mean of ``angle``;
+    ``area`` is Σ |area_3d / Σ area_3d − |uv_area| / Σ |uv_area||; ``l2_stretch`` is
+    sqrt(Σ|uv_area| / Σ area_3d) · sqrt(Σ l2² area_3d / Σ area_3d) over the faces that are not
+    degenerate; ``flipped`` and ``degenerate`` count the flags.
+
+    Raises:
+        MeshError: as :func:`distortion` (no faces, an id out of range, a shape mismatch).
+    """
+    v = _vertices(vertices)
+    f = _indices(faces, "faces", 3)
+    d = _arappp.face_distortion(v, f, _corner_uv(uv, f.shape[0]))
+    return FaceDistortion(**d)

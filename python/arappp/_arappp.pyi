@@ -26,6 +26,9 @@ class MeshError(ValueError):
     kind: str | None
     face: int | None
     vertex: int | None
+    # Set only by the file readers (kind "InvalidFile"):
+    line: int | None
+    """1-based line of the file at fault, or None when the parser does not know it."""
     # Set only when raised for a failed island (on_island_error="raise"):
     island: int
     """Index of the first failed island in ``result.islands``."""
@@ -89,4 +92,39 @@ def face_islands(
     seam: npt.NDArray[np.bool_] | None,
 ) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], npt.NDArray[np.uint32], npt.NDArray[np.uint32]]:
     """(faces, island_start, duplicate faces, duplicate group starts), CSR-style."""
+    ...
+
+# Mesh files, cutting, UV islands and per-face distortion. A file the parsers refuse raises
+# MeshError with kind "InvalidFile" and ``line`` (1-based, or None); an unreadable one OSError.
+def read_mesh(path: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32]]:
+    """(positions (V, 3), triangles (F, 3)) of an .obj or .off file, polygons fanned."""
+    ...
+def read_off_polygons(
+    path: str,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.uint32], npt.NDArray[np.uint32]]:
+    """(positions (V, 3), face_start (F + 1,), corners (C,)) of an .off file, polygons as written."""
+    ...
+def read_seams(path: str) -> npt.NDArray[np.uint32]:
+    """(S, 2) seam edges of a CGAL .selection.txt file (its line 3)."""
+    ...
+def cut_along_seams(
+    vertex_count: int,
+    faces: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
+    seams: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
+) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], int]:
+    """(faces over cut vertices (F, 3), original vertex of every cut vertex (V',), seam count)."""
+    ...
+def uv_islands(
+    vertex_count: int,
+    faces: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
+    uv: npt.NDArray[np.float64],
+) -> tuple[npt.NDArray[np.uint32], int]:
+    """(island of every face (F,), island count) of per-corner uv (F, 3, 2)."""
+    ...
+def face_distortion(
+    vertices: npt.NDArray[np.float64],
+    faces: npt.NDArray[np.uint32] | npt.NDArray[np.int64] | npt.NDArray[np.uint64],
+    uv: npt.NDArray[np.float64],
+) -> dict[str, npt.NDArray[np.float64] | npt.NDArray[np.bool_]]:
+    """Per-face area_3d, uv_area, angle, l2_stretch (F,), sigma (F, 2), flipped, degenerate (F,) bool."""
     ...

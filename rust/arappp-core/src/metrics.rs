@@ -70,6 +70,35 @@ fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
+/// The Jacobian of the affine map from the UV triangle `q` (signed area `a2`)
+/// to the 3D triangle `x`, as its two columns: Sander et al. (2001)'s S_s and
+/// S_t, the partials of the surface point by the texture coordinates (s, t).
+fn uv_to_surface_jacobian(x: [[f64; 3]; 3], q: [[f64; 2]; 3], a2: f64) -> ([f64; 3], [f64; 3]) {
+    let (s, t) = (q.map(|p| p[0]), q.map(|p| p[1]));
+    let two_a = 2.0 * a2;
+    let mut ss = [0.0; 3];
+    let mut st = [0.0; 3];
+    for k in 0..3 {
+        ss[k] = (x[0][k] * (t[1] - t[2]) + x[1][k] * (t[2] - t[0]) + x[2][k] * (t[0] - t[1])) / two_a;
+        st[k] = (x[0][k] * (s[2] - s[1]) + x[1][k] * (s[0] - s[2]) + x[2][k] * (s[1] - s[0])) / two_a;
+    }
+    (ss, st)
+}
+
+/// Singular values σ1 ≥ σ2 of the 3×2 matrix with columns `a`, `b`: from
+/// AᵀA = [[a·a, a·b], [a·b, b·b]]; σ2 as |a×b| / σ1, which keeps its precision
+/// when σ1 ≈ σ2 (a difference of the eigenvalues would lose it).
+fn singular_values(a: [f64; 3], b: [f64; 3]) -> [f64; 2] {
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let (aa, ab, bb) = (dot(a, a), dot(a, b), dot(b, b));
+    let half_sum = 0.5 * (aa + bb);
+    let half_diff = 0.5 * (aa - bb);
+    let s1 = (half_sum + (half_diff * half_diff + ab * ab).sqrt()).sqrt();
+    let n = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+    let det = dot(n, n).sqrt();
+    [s1, if s1 > 0.0 { det / s1 } else { 0.0 }]
+}
+
 /// Per-face quantities: (Σ|θ−φ| over 3 corners, signed UV area, L²(T)²), from
 /// the 3D corners `x`, their angles `angles3` and the UV corners `q`.
 fn face_terms(x: [[f64; 3]; 3], angles3: [f64; 3], q: [[f64; 2]; 3]) -> (f64, f64, f64) {
@@ -80,16 +109,7 @@ fn face_terms(x: [[f64; 3]; 3], angles3: [f64; 3], q: [[f64; 2]; 3]) -> (f64, f6
         ang += (angles3[c] - t2).abs();
     }
     let a2 = signed_area_2d(q[0], q[1], q[2]);
-    // Sander et al. (2001): S_s, S_t are the partials of the surface point
-    // with respect to the texture coordinates (s, t).
-    let (s, t) = (q.map(|p| p[0]), q.map(|p| p[1]));
-    let two_a = 2.0 * a2;
-    let mut ss = [0.0; 3];
-    let mut st = [0.0; 3];
-    for k in 0..3 {
-        ss[k] = (x[0][k] * (t[1] - t[2]) + x[1][k] * (t[2] - t[0]) + x[2][k] * (t[0] - t[1])) / two_a;
-        st[k] = (x[0][k] * (s[2] - s[1]) + x[1][k] * (s[0] - s[2]) + x[2][k] * (s[1] - s[0])) / two_a;
-    }
+    let (ss, st) = uv_to_surface_jacobian(x, q, a2);
     let l2sq = 0.5 * (ss.iter().map(|v| v * v).sum::<f64>() + st.iter().map(|v| v * v).sum::<f64>());
     (ang, a2, l2sq)
 }
@@ -249,4 +269,80 @@ pub fn distortion_per_vertex(positions: &[[f64; 3]], faces: &[[u32; 3]], uv: &[[
     }
     check_faces(positions.len(), faces)?;
     Ok(distortion_of(positions, faces, |f| faces[f].map(|v| uv[v as usize])))
+}
+
+/// The §3.2 metrics face by face, in the input's units, so that a caller
+/// (a viewport overlay, a per-chart figure) reads them instead of computing
+/// its own. [`distortion`] of the same map is their aggregate:
+///
+/// * `angle` = mean of `angle` (each face's mean |θ − φ| over its corners);
+/// * `area` = Σ_f |area_3d_f / Σ area_3d − |uv_area_f| / Σ |uv_area||;
+/// * `l2_stretch` = sqrt(Σ|uv_area| / Σ area_3d) · sqrt(Σ l2_f² area_3d_f / Σ area_3d),
+///   both sums over the faces that are not `degenerate`;
+/// * `flipped` and `degenerate` = the number of faces flagged so.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FaceDistortion {
+    /// 3D area of every face.
+    pub area_3d: Vec<f64>,
+    /// Signed UV area of every face (< 0: reversed orientation).
+    pub uv_area: Vec<f64>,
+    /// Mean |θ − φ| over the face's three corners, radians (π/3 when not finite).
+    pub angle: Vec<f64>,
+    /// Sander et al.'s L²(T) of the UV-to-surface map, sqrt((σ1² + σ2²) / 2).
+    pub l2_stretch: Vec<f64>,
+    /// Singular values σ1 ≥ σ2 of the UV-to-surface Jacobian (1/σ2 ≥ 1/σ1 are
+    /// those of surface to UV; σ1/σ2 is the face's anisotropy either way).
+    pub sigma: Vec<[f64; 2]>,
+    /// Reversed and not degenerate, as [`Metrics::flipped`] counts.
+    pub flipped: Vec<bool>,
+    /// UV area (near) zero or not finite, as [`Metrics::degenerate`] counts.
+    pub degenerate: Vec<bool>,
+}
+
+/// [`FaceDistortion`] of per-corner UVs `corner_uv` (F×3×2) of `faces` (F×3)
+/// over `positions` (V×3); the same errors as [`distortion`].
+pub fn face_distortion(positions: &[[f64; 3]], faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]]) -> Result<FaceDistortion, MeshError> {
+    if corner_uv.len() != faces.len() {
+        return Err(MeshError::ShapeMismatch(format!("{} faces but {} UV triangles", faces.len(), corner_uv.len())));
+    }
+    check_faces(positions.len(), faces)?;
+    let reference = SurfaceReference::new(positions, faces);
+    let scale = reference.scale;
+    let finite_abs = |a: f64| if a.is_finite() { a.abs() } else { 0.0 };
+    let total2 = ordered_reduce(
+        faces.len(),
+        0.0,
+        |f| {
+            let q = corner_uv[f];
+            finite_abs(signed_area_2d(q[0], q[1], q[2]))
+        },
+        |a, b| a + b,
+    );
+    let mean_uv_area = total2 / faces.len() as f64;
+    let per_face: Vec<(f64, f64, f64, f64, [f64; 2], bool, bool)> = (0..faces.len())
+        .into_par_iter()
+        .map(|f| {
+            let x = faces[f].map(|v| positions[v as usize].map(|c| c * scale));
+            let q = corner_uv[f];
+            let (ang, a2, l2sq) = face_terms(x, reference.angles[f], q);
+            let (ss, st) = uv_to_surface_jacobian(x, q, a2);
+            let degenerate = !a2.is_finite() || a2.abs() <= DEGENERATE_RELATIVE_AREA * mean_uv_area || mean_uv_area == 0.0;
+            // x was scaled by `scale`, a power of two, so dividing it out again is exact.
+            let sigma = singular_values(ss, st).map(|s| s / scale);
+            let angle = if ang.is_finite() { ang } else { std::f64::consts::PI } / 3.0;
+            let area_3d = reference.areas[f] / (scale * scale);
+            (area_3d, a2, angle, l2sq.sqrt() / scale, sigma, !degenerate && a2 < 0.0, degenerate)
+        })
+        .collect();
+    let mut out = FaceDistortion::default();
+    for (area_3d, uv_area, angle, l2, sigma, flipped, degenerate) in per_face {
+        out.area_3d.push(area_3d);
+        out.uv_area.push(uv_area);
+        out.angle.push(angle);
+        out.l2_stretch.push(l2);
+        out.sigma.push(sigma);
+        out.flipped.push(flipped);
+        out.degenerate.push(degenerate);
+    }
+    Ok(out)
 }

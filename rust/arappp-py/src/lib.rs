@@ -666,6 +666,142 @@ fn face_islands<'py>(
     ))
 }
 
+// ---- mesh files, cutting, UV islands and per-face distortion: what the scripts, the add-on's
+// helpers and the tests would otherwise each write again in numpy ----
+
+/// The text of a mesh or seam file; unreadable bytes become U+FFFD (the
+/// parsers then report the token), a file that cannot be read an OSError
+/// naming the path.
+fn file_text(path: &str) -> PyResult<String> {
+    match std::fs::read(path) {
+        Ok(bytes) => Ok(String::from_utf8_lossy(&bytes).into_owned()),
+        Err(e) => {
+            let msg = format!("{path}: {e}");
+            Err(match e.kind() {
+                std::io::ErrorKind::NotFound => pyo3::exceptions::PyFileNotFoundError::new_err(msg),
+                std::io::ErrorKind::PermissionDenied => pyo3::exceptions::PyPermissionError::new_err(msg),
+                _ => pyo3::exceptions::PyOSError::new_err(msg),
+            })
+        }
+    }
+}
+
+/// A file the parsers refuse: MeshError of kind "InvalidFile", with `line`
+/// (1-based) when the parser knows it.
+fn file_error(py: Python<'_>, path: &str, message: String, line: Option<usize>) -> PyErr {
+    let err = mesh_error(py, format!("{path}: {message}"), "InvalidFile");
+    let _ = err.value(py).setattr("line", line);
+    err
+}
+
+fn positions_array<'py>(py: Python<'py>, positions: &[[f64; 3]]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_slice(py, positions.as_flattened()).reshape([positions.len(), 3])?.into_any())
+}
+
+fn pairs_array<'py, const K: usize>(py: Python<'py>, rows: &[[u32; K]]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_slice(py, rows.as_flattened()).reshape([rows.len(), K])?.into_any())
+}
+
+/// Native entry point behind `arappp.read_mesh`: an OBJ or OFF file as
+/// (positions (V, 3), triangles (F, 3) uint32), polygons fanned.
+#[pyfunction]
+fn read_mesh<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let text = file_text(path)?;
+    let ext = std::path::Path::new(path).extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let mesh = match ext.as_str() {
+        "obj" => core::io::parse_obj(&text).map_err(|e| file_error(py, path, e, None))?,
+        "off" => {
+            core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?.into_triangles()
+        }
+        _ => return Err(file_error(py, path, "unknown mesh format (expected .obj or .off)".to_string(), None)),
+    };
+    Ok((positions_array(py, &mesh.positions)?, pairs_array(py, &mesh.faces)?))
+}
+
+/// Native entry point behind `arappp.read_off(triangulate=False)`: (positions
+/// (V, 3), face_start (F + 1,), corners (C,)), the polygons as written.
+#[pyfunction]
+fn read_off_polygons<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>)> {
+    let text = file_text(path)?;
+    let off = core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
+    Ok((positions_array(py, &off.positions)?, PyArray1::from_vec(py, off.face_start), PyArray1::from_vec(py, off.corners)))
+}
+
+/// Native entry point behind `arappp.read_seams`: the seam edges of a CGAL
+/// `.selection.txt` file, (S, 2) uint32.
+#[pyfunction]
+fn read_seams<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
+    let text = file_text(path)?;
+    let seams = core::io::parse_seams(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
+    pairs_array(py, &seams)
+}
+
+/// Native entry point behind `arappp.cut_along_seams`: (faces over cut
+/// vertices (F, 3), original vertex of every cut vertex (V',), seam count).
+#[pyfunction]
+fn cut_along_seams<'py>(
+    py: Python<'py>,
+    vertex_count: usize,
+    faces: Indices<'py>,
+    seams: Indices<'py>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyArray1<u32>>, usize)> {
+    let face_rows = faces.rows::<3>("faces")?;
+    let seam_rows = seams.rows::<2>("seams")?;
+    let cut = detached(py, || {
+        let faces = faces_u32(&face_rows, vertex_count)?;
+        let v = vertex_count;
+        let seams = seam_rows
+            .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
+        Ok(core::cut::cut_along_seams(vertex_count, &faces, &seams)?)
+    })?;
+    Ok((pairs_array(py, &cut.faces)?, PyArray1::from_vec(py, cut.original_vertex), cut.seam_count))
+}
+
+/// (F, 3, 2) per-corner UVs viewed in place.
+fn corner_uv_rows<'a>(py: Python<'_>, uv: &'a PyReadonlyArray3<'_, f64>) -> PyResult<&'a [[[f64; 2]; 3]]> {
+    let shape = uv.shape();
+    if shape[1] != 3 || shape[2] != 2 {
+        return Err(input_error(py, format!("uv must have shape (F, 3, 2), got {shape:?}")));
+    }
+    let flat = uv.as_slice().map_err(|e| input_error(py, format!("uv: {e}")))?;
+    bytemuck::try_cast_slice(flat).map_err(|e| input_error(py, format!("uv: cannot view as (F, 3, 2): {e:?}")))
+}
+
+/// Native entry point behind `arappp.uv_islands`: (island of every face (F,),
+/// island count) of per-corner `uv`.
+#[pyfunction]
+fn uv_islands<'py>(py: Python<'py>, vertex_count: usize, faces: Indices<'py>, uv: PyReadonlyArray3<'py, f64>) -> PyResult<(Bound<'py, PyArray1<u32>>, usize)> {
+    let face_rows = faces.rows::<3>("faces")?;
+    let corner_uv = corner_uv_rows(py, &uv)?;
+    let islands = detached(py, || {
+        let faces = faces_u32(&face_rows, vertex_count)?;
+        Ok(core::uv_islands(&faces, corner_uv)?)
+    })?;
+    Ok((PyArray1::from_vec(py, islands.face_island), islands.count))
+}
+
+/// Native entry point behind `arappp.face_distortion`: the per-face terms of
+/// the §3.2 metrics of per-corner `uv`, as a dict of arrays.
+#[pyfunction]
+fn face_distortion<'py>(py: Python<'py>, vertices: PyReadonlyArray2<'py, f64>, faces: Indices<'py>, uv: PyReadonlyArray3<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
+    let positions: &[[f64; 3]] = rows(&vertices, "vertices")?;
+    let face_rows = faces.rows::<3>("faces")?;
+    let corner_uv = corner_uv_rows(py, &uv)?;
+    let fd = detached(py, || {
+        let faces = faces_u32(&face_rows, positions.len())?;
+        Ok(core::metrics::face_distortion(positions, &faces, corner_uv)?)
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("area_3d", PyArray1::from_vec(py, fd.area_3d))?;
+    d.set_item("uv_area", PyArray1::from_vec(py, fd.uv_area))?;
+    d.set_item("angle", PyArray1::from_vec(py, fd.angle))?;
+    d.set_item("l2_stretch", PyArray1::from_vec(py, fd.l2_stretch))?;
+    d.set_item("sigma", PyArray1::from_slice(py, fd.sigma.as_flattened()).reshape([fd.sigma.len(), 2])?)?;
+    d.set_item("flipped", PyArray1::from_vec(py, fd.flipped))?;
+    d.set_item("degenerate", PyArray1::from_vec(py, fd.degenerate))?;
+    Ok(d)
+}
+
 /// Raises the same way a panic inside the core would; lets the test suite
 /// prove that a panic becomes a Python exception instead of an abort.
 #[pyfunction]
@@ -686,6 +822,12 @@ fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lscm, m)?)?;
     m.add_function(wrap_pyfunction!(arap, m)?)?;
     m.add_function(wrap_pyfunction!(face_islands, m)?)?;
+    m.add_function(wrap_pyfunction!(read_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(read_off_polygons, m)?)?;
+    m.add_function(wrap_pyfunction!(read_seams, m)?)?;
+    m.add_function(wrap_pyfunction!(cut_along_seams, m)?)?;
+    m.add_function(wrap_pyfunction!(uv_islands, m)?)?;
+    m.add_function(wrap_pyfunction!(face_distortion, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }
