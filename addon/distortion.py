@@ -65,57 +65,31 @@ def mesh_triangles(me, uv_name=None):
     return co.reshape(-1, 3), tri_verts.reshape(n, 3), tri_uv, tri_poly
 
 
-def triangle_distortion(p, q):
-    """3D triangles p (T,3,3) and their UVs q (T,3,2) -> (3D area, signed UV area, σ1, σ2) per triangle."""
-    e1 = p[:, 1] - p[:, 0]
-    e2 = p[:, 2] - p[:, 0]
-    nrm = np.cross(e1, e2)
-    area3 = 0.5 * np.linalg.norm(nrm, axis=1)
-    l1 = np.linalg.norm(e1, axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x = e1 / l1[:, None]
-        y = np.cross(nrm, x)
-        y /= np.linalg.norm(y, axis=1)[:, None]
-        # The 3D triangle in its own plane: P = [[l1, e2.x], [0, e2.y]] (edge vectors as columns).
-        a, b, d = l1, np.einsum("ij,ij->i", e2, x), np.einsum("ij,ij->i", e2, y)
-        f1 = q[:, 1] - q[:, 0]
-        f2 = q[:, 2] - q[:, 0]
-        area_uv = 0.5 * (f1[:, 0] * f2[:, 1] - f1[:, 1] * f2[:, 0])
-        # J = Q P^-1 with P^-1 = [[1/a, -b/(a d)], [0, 1/d]].
-        j11 = f1[:, 0] / a
-        j21 = f1[:, 1] / a
-        j12 = (f2[:, 0] - b * j11) / d
-        j22 = (f2[:, 1] - b * j21) / d
-        # Closed-form singular values of a 2x2 matrix.
-        e = 0.5 * (j11 + j22)
-        f = 0.5 * (j11 - j22)
-        g = 0.5 * (j21 + j12)
-        h = 0.5 * (j21 - j12)
-        qq = np.hypot(e, h)
-        rr = np.hypot(f, g)
-        s1 = qq + rr
-        s2 = np.abs(qq - rr)
-    return area3, area_uv, s1, s2
-
-
 def face_distortion(me, uv_name=None):
-    """(area, angle, degenerate) per polygon: the log values described in the module docstring."""
+    """(area, angle, degenerate) per polygon: the log values described in the module docstring.
+
+    The per-triangle areas and singular values are the core's (``arappp.face_distortion``, the terms of
+    the figures ``arappp.distortion`` reports); only their per-polygon logs and colours are made here.
+    """
+    import arappp
     co, tv, tuv, tpoly = mesh_triangles(me, uv_name)
     n_poly = len(me.polygons)
     if len(tv) == 0:
         z = np.zeros(n_poly)
         return z, z.copy(), np.zeros(n_poly, dtype=bool)
-    area3, area_uv, s1, s2 = triangle_distortion(co[tv], tuv)
+    fd = arappp.face_distortion(co, tv, tuv)
+    area3, area_uv = fd.area_3d, fd.uv_area
+    # σ1/σ2 of the UV-to-surface map is that of the surface-to-UV map: the face's anisotropy.
     with np.errstate(divide="ignore", invalid="ignore"):
-        tri_angle = np.log(s1 / s2)
+        tri_angle = np.log(fd.sigma[:, 0] / fd.sigma[:, 1])
     tri_angle = np.where(np.isfinite(tri_angle), tri_angle, DEGENERATE_LOG)
     poly3 = np.bincount(tpoly, weights=area3, minlength=n_poly)
     poly_uv = np.bincount(tpoly, weights=area_uv, minlength=n_poly)
     # Flipped triangles count with their absolute area in the normalisation, as Blender's packer sees them.
     total3 = area3.sum()
     total_uv = np.abs(area_uv).sum()
-    tri_flipped = area_uv <= 0.0
-    degenerate = np.bincount(tpoly, weights=tri_flipped.astype(float), minlength=n_poly) > 0
+    tri_bad = fd.flipped | fd.degenerate
+    degenerate = np.bincount(tpoly, weights=tri_bad.astype(float), minlength=n_poly) > 0
     with np.errstate(divide="ignore", invalid="ignore"):
         area = np.log((poly_uv / total_uv) / (poly3 / total3))
         angle = np.bincount(tpoly, weights=tri_angle * area3, minlength=n_poly) / poly3

@@ -23,37 +23,6 @@ KIND_ITEMS = (
 )
 
 
-def uv_islands(tri_verts, tri_uv, decimals=7):
-    """Island id per triangle: triangles sharing an edge whose ends have the same UVs on both sides."""
-    n = len(tri_verts)
-    parent = np.arange(n)
-
-    def find(x):
-        root = x
-        while parent[root] != root:
-            root = parent[root]
-        while parent[x] != root:
-            parent[x], x = root, parent[x]
-        return root
-    q = np.round(tri_uv, decimals)
-    owner = {}
-    for t in range(n):
-        for k in range(3):
-            a, b = int(tri_verts[t, k]), int(tri_verts[t, (k + 1) % 3])
-            ua, ub = tuple(q[t, k]), tuple(q[t, (k + 1) % 3])
-            key = (a, ua, b, ub) if a < b else (b, ub, a, ua)
-            other = owner.get(key)
-            if other is None:
-                owner[key] = t
-            else:
-                ra, rb = find(other), find(t)
-                if ra != rb:
-                    parent[ra] = rb
-    roots = np.array([find(t) for t in range(n)], dtype=np.int64)
-    _, ids = np.unique(roots, return_inverse=True)
-    return ids
-
-
 def _lattice(kind, h):
     """(row spacing, column offset of row j) of the lattice."""
     if kind == 'TRI':
@@ -141,15 +110,17 @@ def facet_areas(verts, faces):
 
 def remesh(co, tri_verts, tri_uv, resolution=32, kind='QUAD'):
     """Remesh from per-corner UVs. Returns (vertices (N,3), faces (M,3|4), island id per facet)."""
+    import arappp
     uv = np.asarray(tri_uv, dtype=float)
     co = np.asarray(co, dtype=float)
-    two = np.abs(0.5 * ((uv[:, 1, 0] - uv[:, 0, 0]) * (uv[:, 2, 1] - uv[:, 0, 1])
-                        - (uv[:, 1, 1] - uv[:, 0, 1]) * (uv[:, 2, 0] - uv[:, 0, 0])))
-    total = two.sum()
+    if len(uv) == 0:
+        raise ValueError("the UV map has no area")
+    total = np.abs(arappp.face_distortion(co, tri_verts, uv).uv_area).sum()
     if not np.isfinite(total) or total <= 0:
         raise ValueError("the UV map has no area")
     h = np.sqrt(total) / float(resolution)
-    islands = uv_islands(tri_verts, uv)
+    # The islands Blender's packer and Seams from Islands see: faces joined across edges whose UVs agree.
+    islands = arappp.uv_islands(tri_verts, uv)
     verts, faces, face_island = [], [], []
     base = 0
     for isl in range(islands.max() + 1):

@@ -244,9 +244,9 @@ def what_failed(objs, status, summary):
 
 
 def measure(objs, distortion):
-    """arappp.distortion over all objects (compare_lib.measure: islands at their 3D scale) and flips."""
+    """arappp.distortion over all objects (uv_measure.measure: islands at their 3D scale) and flips."""
     import numpy as np
-    import compare_lib as cl
+    import uv_measure as uvm
     Vs, Fs, UVs, off = [], [], [], 0
     for ob in objs:
         co, tv, tuv, _ = distortion.mesh_triangles(ob.data)
@@ -255,7 +255,7 @@ def measure(objs, distortion):
         UVs.append(tuv)
         off += len(co)
     V, F, uv = np.concatenate(Vs), np.concatenate(Fs), np.concatenate(UVs)
-    m = cl.measure(V, F, uv)
+    m = uvm.measure(V, F, uv)
     return {k: (float(v) if isinstance(v, (float, np.floating)) else int(v) if isinstance(v, (np.integer,)) else v)
             for k, v in m.items()}
 

@@ -5,7 +5,7 @@ speed on every shared mesh (../shared/meshes and ../shared/meshes/real) against 
     .venv/bin/python blender_scripts/bench.py [--sizes 10000 30000 ...] [--limit 120] [--out out/bench]
                                               [--tables heightfield real] [--meshes cow homer ...]
 
-One single-island height field (compare_lib.heightfield, three bumps) at each size. Every (method, size)
+One single-island height field (mesh_sets.heightfield, three bumps) at each size. Every (method, size)
 runs in its own worker process, so each peak memory is its own: the worker resets the kernel's peak-RSS
 mark (/proc/self/clear_refs) just before the call and reads VmHWM just after it. A method is skipped at a
 size where its time, extrapolated from the previous sizes, would exceed --limit seconds.
@@ -51,32 +51,34 @@ def _reset_peak():
 
 
 def worker(method, faces):
-    import compare_lib as cl
-    V, F = cl.heightfield_faces(faces)
+    import mesh_sets as ms
+    import unwrap_methods as um
+    import uv_measure as uvm
+    V, F = ms.heightfield_faces(faces)
     ob = None
     if method.startswith(("Blender", "ARAP++ operator")):
         import bpy  # noqa: F401
-        cl.ensure_operator()
-        cl.clear_scene()
-        ob = cl.bpy_object("bench", V, F)
-        cl.edit_all(ob)  # the edit-mode entry is not part of either unwrap's time
+        um.ensure_operator()
+        um.clear_scene()
+        ob = um.bpy_object("bench", V, F)
+        um.edit_all(ob)  # the edit-mode entry is not part of either unwrap's time
     import arappp  # noqa: F401
     rss_before = _status_kb("VmRSS")
     exact_peak = _reset_peak()
     if method == "ARAP++ operator":
-        uv, sec, _ = cl.operator_unwrap(ob, F)
+        uv, sec, _ = um.operator_unwrap(ob, F)
     elif method == "ARAP++ arappp.unwrap":
-        r, sec = cl.run_arappp(V, F)
+        r, sec = um.run_arappp(V, F)
         uv = r.uv
     elif method.startswith("Blender "):
-        uv, sec = cl.blender_unwrap(ob, F, method.split()[1])
+        uv, sec = um.blender_unwrap(ob, F, method.split()[1])
     elif method == "xatlas":
-        uv, sec = cl.run_xatlas(V, F)
+        uv, sec = um.run_xatlas(V, F)
     else:
         raise ValueError(method)
     peak = _status_kb("VmHWM") if exact_peak else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    m = cl.measure(V, F, uv)
-    extra = dict(chart_flips=cl.chart_flips(F, uv)) if method == "xatlas" else {}
+    m = uvm.measure(V, F, uv)
+    extra = dict(chart_flips=uvm.chart_flips(V, F, uv)) if method == "xatlas" else {}
     print("BENCH:" + json.dumps(dict(method=method, faces=int(len(F)), vertices=int(len(V)), seconds=sec,
                                      rss_before_mb=rss_before / 1024, peak_mb=peak / 1024,
                                      peak_exact=exact_peak, area=m["area"], angle=m["angle"],
@@ -91,30 +93,32 @@ STAGES = (("set-up", "setup"), ("start map", "start_map"), ("factorizations", "f
 
 
 def real_meshes():
-    import compare_lib as cl
+    import mesh_sets as ms
     out = []
-    for folder in (cl.SHARED_MESHES, cl.SHARED_MESHES / "real"):
+    for folder in (ms.SHARED_MESHES, ms.SHARED_MESHES / "real"):
         if folder.is_dir():
-            out += [(("real/" if folder.name == "real" else "") + m.name, m) for m in cl.shared_meshes(folder)]
+            out += [(("real/" if folder.name == "real" else "") + m.name, m) for m in ms.shared_meshes(folder)]
     return out
 
 
 def real_worker(name):
     import numpy as np
-    import compare_lib as cl
+    import mesh_sets as ms
+    import unwrap_methods as um
+    import uv_measure as uvm
     mesh = dict(real_meshes())[name]
     V, F = mesh.V, mesh.F
     import bpy  # noqa: F401
     import arappp
     # One untimed call of every method on a small height field first, so no timed call pays a
     # first-call cost (thread pool start, code paged in) that the others do not.
-    cl.clear_scene()
-    Vw, Fw = cl.heightfield_faces(2000)
+    um.clear_scene()
+    Vw, Fw = ms.heightfield_faces(2000)
     arappp.unwrap(Vw, Fw)
-    warm = cl.bpy_object("warm-up", Vw, Fw)
-    for method in cl.BLENDER_METHODS:
-        cl.blender_unwrap(warm, Fw, method)
-    cl.clear_scene()
+    warm = um.bpy_object("warm-up", Vw, Fw)
+    for method in um.BLENDER_METHODS:
+        um.blender_unwrap(warm, Fw, method)
+    um.clear_scene()
     closed = mesh.boundary_loops == 0 and mesh.seams is None
     t = time.perf_counter()
     r = arappp.unwrap(V, F, seams=mesh.seams, auto_cut=closed)
@@ -122,17 +126,17 @@ def real_worker(name):
     seams = mesh.seams
     if closed:
         seams = np.concatenate([isl.auto_seams for isl in r.islands]).astype(np.int64)
-    m = cl.measure(V, F, r.uv)
+    m = uvm.measure(V, F, r.uv)
     tm = r.timings
     stages = {label: (tm["local"] + tm["solve"] if key is None else tm[key]) for label, key in STAGES}
     row = dict(mesh=name, faces=int(len(F)), cut="auto_cut" if closed else ("seams" if seams is not None else "-"),
                arappp=dict(seconds=sec, area=m["area"], angle=m["angle"], l2=r.metrics["l2_stretch"],
                            flipped=m["flipped"], stages=stages,
                            failed=sum(1 for i in r.islands if i.error is not None)))
-    ob = cl.bpy_object(name.replace("/", "_"), V, F, seams)
-    for method in cl.BLENDER_METHODS:
-        uv, bsec = cl.blender_unwrap(ob, F, method)
-        bm = cl.measure(V, F, uv)
+    ob = um.bpy_object(name.replace("/", "_"), V, F, seams)
+    for method in um.BLENDER_METHODS:
+        uv, bsec = um.blender_unwrap(ob, F, method)
+        bm = uvm.measure(V, F, uv)
         row[method] = dict(seconds=bsec, area=bm["area"], flipped=bm["flipped"])
     print("REAL:" + json.dumps(row), flush=True)
 
@@ -166,7 +170,7 @@ def run_real(names, timeout):
 
 def real_report(rows):
     """The second table: per-stage seconds and ratios to Blender's unwraps, one process per mesh."""
-    import compare_lib as cl
+    import unwrap_methods as um
     lines = ["## Shared meshes: `arappp.unwrap` against Blender's unwraps on the same cut", "",
              "One worker process per mesh, one run of each method in it: `arappp.unwrap` with its defaults "
              "(closed meshes with `auto_cut=True`, or their seam file), then Blender's unwraps on the same cut "
@@ -177,7 +181,7 @@ def real_report(rows):
              "Ratios are ARAP++'s seconds over each Blender method's, measured in the same process; the goals "
              "are ≤ 1 against ANGLE_BASED and ≤ 0.3 against MINIMUM_STRETCH.", ""]
     head = (["mesh", "faces", "cut", "ARAP++ s"] + [label for label, _ in STAGES]
-            + ["÷ " + m for m in cl.BLENDER_METHODS] + ["area (MS area)", "flipped", "goals"])
+            + ["÷ " + m for m in um.BLENDER_METHODS] + ["area (MS area)", "flipped", "goals"])
     lines += ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     misses = []
     for r in rows:
@@ -186,13 +190,13 @@ def real_report(rows):
             misses.append(r["mesh"])
             continue
         a = r["arappp"]
-        ratios = {m: a["seconds"] / max(r[m]["seconds"], 1e-9) for m in cl.BLENDER_METHODS}
+        ratios = {m: a["seconds"] / max(r[m]["seconds"], 1e-9) for m in um.BLENDER_METHODS}
         ok = ratios["ANGLE_BASED"] <= 1.0 and ratios["MINIMUM_STRETCH"] <= 0.3 and a["flipped"] == 0
         if not ok:
             misses.append(r["mesh"])
         cells = ([r["mesh"], str(r["faces"]), r["cut"], "{:.3f}".format(a["seconds"])]
                  + ["{:.3f}".format(a["stages"][label]) for label, _ in STAGES]
-                 + ["{:.2f} ({:.3f} s)".format(ratios[m], r[m]["seconds"]) for m in cl.BLENDER_METHODS]
+                 + ["{:.2f} ({:.3f} s)".format(ratios[m], r[m]["seconds"]) for m in um.BLENDER_METHODS]
                  + ["{:.4f} ({:.4f})".format(a["area"], r["MINIMUM_STRETCH"]["area"]),
                     str(a["flipped"]) + (" ({} islands failed)".format(a["failed"]) if a["failed"] else ""),
                     "met" if ok else "missed"])
@@ -315,7 +319,7 @@ def report(results, args, out, load, real=()):
             actual[_nominal(r["faces"], sizes)] = r["faces"]
     ref = "ARAP++ operator"
     lines = ["# Benchmark: ARAP++ against Blender's unwraps and xatlas", "",
-             "One single-island height field (three Gaussian bumps on a grid, `compare_lib.heightfield`) at each "
+             "One single-island height field (three Gaussian bumps on a grid, `mesh_sets.heightfield`) at each "
              "size. Each cell runs in its own process. Seconds are the unwrap call alone: for the operator and "
              "Blender's methods, the operator call in Edit Mode (edit-mesh round trip, solve, write; the "
              "ARAP++ operator also packs); for `arappp.unwrap` and xatlas the library call. Peak memory is "

@@ -5,7 +5,7 @@
 
 One headless bpy session over every mesh in ../shared/meshes (skipped with a message when absent), a few
 generated height fields and Suzanne with seams. Every method's UVs are gathered per face corner and
-measured by the same code (compare_lib.measure -> arappp.distortion). Writes report.md, plots and UV
+measured by the same code (uv_measure.measure -> arappp.distortion). Writes report.md, plots and UV
 layout pictures to out/compare/.
 """
 
@@ -19,7 +19,9 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import compare_lib as cl  # noqa: E402
+import mesh_sets as ms  # noqa: E402
+import unwrap_methods as um  # noqa: E402
+import uv_measure as uvm  # noqa: E402
 from compare_report import HEADLINE, THETAS, WEIGHTS, build_report, by_method, valid  # noqa: E402
 
 LAYOUT_METHODS = HEADLINE + ("ARAP++ stretch θ=-0.2",)
@@ -38,10 +40,10 @@ def record(rows, mesh, method, group, fn, keep_uv=False):
     """Run fn() -> (uv, seconds, note) and measure it; a failure becomes a row with its error."""
     try:
         uv, sec, note = fn()
-        m = cl.measure(mesh.V, mesh.F, uv)
+        m = uvm.measure(mesh.V, mesh.F, uv)
         row = Row(method=method, group=group, seconds=sec, note=note or "", **m)
         if method == "xatlas":
-            cf = cl.chart_flips(mesh.F, uv)
+            cf = uvm.chart_flips(mesh.V, mesh.F, uv)
             row["chart_flips"] = cf
             row["note"] = ("{charts} charts (its own cut); {raw_flipped} faces reversed, all in {mirrored_charts} "
                            "mirrored charts; {folds} folds within charts".format(**cf))
@@ -80,21 +82,21 @@ def run_mesh(mesh):
         mesh.note += " ({} seam edges, length {:.3g})".format(
             len(mesh.seams), sum(isl.auto_seam_length for isl in r.islands))
     seams = mesh.seams
-    ob = cl.bpy_object(mesh.name, V, F, seams)
+    ob = um.bpy_object(mesh.name, V, F, seams)
 
-    for method in cl.BLENDER_METHODS:
+    for method in um.BLENDER_METHODS:
         record(rows, mesh, "Blender " + method, "Blender",
-               lambda: cl.blender_unwrap(ob, F, method) + ("",))
-    record(rows, mesh, "xatlas", "other", lambda: cl.run_xatlas(V, F) + ("",))
+               lambda: um.blender_unwrap(ob, F, method) + ("",))
+    record(rows, mesh, "xatlas", "other", lambda: um.run_xatlas(V, F) + ("",))
 
     def op():
-        uv, sec, summ = cl.operator_unwrap(ob, F)
+        uv, sec, summ = um.operator_unwrap(ob, F)
         return uv, sec, "{} island(s)".format(summ.get("islands"))
     record(rows, mesh, "ARAP++ (operator)", "ARAP++", op)
 
     def api(**opts):
         def go():
-            r, sec = cl.run_arappp(V, F, seams, **opts)
+            r, sec = um.run_arappp(V, F, seams, **opts)
             return r.uv, sec, iteration_note(r)
         return go
     record(rows, mesh, "ARAP++ (arappp.unwrap)", "ARAP++", api())
@@ -123,7 +125,7 @@ def run_mesh(mesh):
 
     def base(fn, **opts):
         def go():
-            r, uv, sec, _ = cl.run_baseline(fn, V, F, seams, **opts)
+            r, uv, sec, _ = um.run_baseline(fn, V, F, seams, **opts)
             return uv, sec, ""
         return go
     record(rows, mesh, "ARAP (Liu 2008)", "baseline", base(arappp.arap))
@@ -140,21 +142,21 @@ def auto_seams_rows(mesh):
     """Each way to unwrap a closed model without an artist's seams, measured alike: charts, distortion,
     overlap, mirroring, seam length and seconds."""
     V, F = mesh.V, mesh.F
-    ob = cl.bpy_object(mesh.name, V, F)
+    ob = um.bpy_object(mesh.name, V, F)
 
     def api(**opts):
         def go():
-            r, sec = cl.run_arappp(V, F, **opts)
+            r, sec = um.run_arappp(V, F, **opts)
             return r.uv, sec, "{} chart(s)".format(len(r.islands))
         return go
 
     runs = {"ARAP++ Auto Seams": api(auto_seams=True), "ARAP++ auto_cut (one chart)": api(auto_cut=True),
-            "xatlas": lambda: cl.run_xatlas(V, F) + ("",), "Smart UV Project": lambda: cl.smart_project(ob, F) + ("",)}
+            "xatlas": lambda: um.run_xatlas(V, F) + ("",), "Smart UV Project": lambda: um.smart_project(ob, F) + ("",)}
     rows = []
     for method in AUTO_SEAMS_METHODS:
         try:
             uv, sec, note = runs[method]()
-            row = Row(method=method, seconds=sec, note=note, **cl.measure(V, F, uv), **cl.chart_report(V, F, uv))
+            row = Row(method=method, seconds=sec, note=note, **uvm.measure(V, F, uv), **uvm.chart_report(V, F, uv))
         except Exception as ex:
             row = Row(method=method, error="{}: {}".format(type(ex).__name__, str(ex).splitlines()[0][:200]))
         rows.append(row)
@@ -172,9 +174,9 @@ def paper_table1(meshes):
     for mesh in meshes:
         res = {}
         for w in WEIGHTS:
-            r, sec = cl.run_arappp(mesh.V, mesh.F, mesh.seams, weights=w, max_iterations=3, tolerance=0.0,
+            r, sec = um.run_arappp(mesh.V, mesh.F, mesh.seams, weights=w, max_iterations=3, tolerance=0.0,
                                    no_flip=False)
-            m = cl.measure(mesh.V, mesh.F, r.uv)
+            m = uvm.measure(mesh.V, mesh.F, r.uv)
             m["iterations"] = r.history[-1]["iteration"] if r.history else 0
             res[w] = m
         out[mesh.name] = res
@@ -187,12 +189,12 @@ def paper_table2(meshes):
     for mesh in meshes:
         res = {}
         for k in (1, 2, 3):
-            r, uv, sec, _ = cl.run_baseline(arappp.arap, mesh.V, mesh.F, mesh.seams, max_iterations=k, tolerance=0.0)
-            m = cl.measure(mesh.V, mesh.F, uv)
+            r, uv, sec, _ = um.run_baseline(arappp.arap, mesh.V, mesh.F, mesh.seams, max_iterations=k, tolerance=0.0)
+            m = uvm.measure(mesh.V, mesh.F, uv)
             m["seconds"], m["iterations"] = sec, r.history[-1]["iteration"] if r.history else 0
             res.setdefault("ARAP", {})[str(k)] = m
-            r, sec = cl.run_arappp(mesh.V, mesh.F, mesh.seams, max_iterations=k, tolerance=0.0, no_flip=False)
-            m = cl.measure(mesh.V, mesh.F, r.uv)
+            r, sec = um.run_arappp(mesh.V, mesh.F, mesh.seams, max_iterations=k, tolerance=0.0, no_flip=False)
+            m = uvm.measure(mesh.V, mesh.F, r.uv)
             m["seconds"], m["iterations"] = sec, r.history[-1]["iteration"] if r.history else 0
             res.setdefault("ARAP++", {})[str(k)] = m
         out[mesh.name] = res
@@ -277,6 +279,8 @@ def layouts(mesh, rows, out):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.collections import PolyCollection
+
+    import arappp
     shown = [r for r in rows if r["method"] in LAYOUT_METHODS and "uv" in r]
     if not shown:
         return None
@@ -290,11 +294,9 @@ def layouts(mesh, rows, out):
         ax.axis("off")
     for ax, r in zip(axes.ravel(), shown):
         uv = r["uv"]
-        uvn, _ = cl.equalize_island_scales(mesh.V, mesh.F, uv)
-        lr = cl.per_face_area_log_ratio(mesh.V, mesh.F, uvn)
-        a = uv[:, 1] - uv[:, 0]
-        b = uv[:, 2] - uv[:, 0]
-        flipped = (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) < 0
+        uvn, _ = uvm.equalize_island_scales(mesh.V, mesh.F, uv)
+        lr = uvm.per_face_area_log_ratio(mesh.V, mesh.F, uvn)
+        flipped = arappp.face_distortion(mesh.V, mesh.F, uv).flipped
         col = cmap(norm(np.clip(lr, -2, 2)))
         if r["method"] != "xatlas":  # xatlas's reversed faces are whole mirrored charts
             col[flipped] = (0, 0, 0, 1)
@@ -343,7 +345,7 @@ def _plain(x):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", default=str(cl.REPO / "out" / "compare"))
+    ap.add_argument("--out", default=str(ms.REPO / "out" / "compare"))
     ap.add_argument("--only", nargs="*", help="only these mesh names")
     ap.add_argument("--no-layouts", action="store_true")
     args = ap.parse_args(argv)
@@ -351,16 +353,16 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     import bpy
     import arappp
-    where = cl.ensure_operator()
+    where = um.ensure_operator()
     t_start = time.perf_counter()
 
     meshes = []
-    if cl.SHARED_MESHES.is_dir():
-        meshes += cl.shared_meshes()
+    if ms.SHARED_MESHES.is_dir():
+        meshes += ms.shared_meshes()
     else:
-        log("compare: {} not found; the shared meshes are skipped, only generated ones run".format(cl.SHARED_MESHES))
-    meshes += cl.generated_meshes()
-    meshes.append(cl.suzanne_mesh())
+        log("compare: {} not found; the shared meshes are skipped, only generated ones run".format(ms.SHARED_MESHES))
+    meshes += ms.generated_meshes()
+    meshes.append(ms.suzanne_mesh())
     if args.only:
         meshes = [m for m in meshes if m.name in args.only]
 
@@ -368,16 +370,16 @@ def main(argv=None):
     for mesh in meshes:
         log("{} (V={}, F={}, boundary loops={}) {}".format(mesh.name, len(mesh.V), len(mesh.F),
                                                            mesh.boundary_loops, mesh.note))
-        cl.clear_scene()
+        um.clear_scene()
         rows = run_mesh(mesh)
         results.append((mesh, rows))
 
     auto_seams = []
-    for mesh in cl.closed_meshes():
+    for mesh in ms.closed_meshes():
         if args.only and mesh.name not in args.only:
             continue
         log("auto seams: {} (V={}, F={})".format(mesh.name, len(mesh.V), len(mesh.F)))
-        cl.clear_scene()
+        um.clear_scene()
         auto_seams.append(dict(mesh=mesh.name, faces=len(mesh.F), note=mesh.note, rows=auto_seams_rows(mesh)))
 
     by_name = {m.name: m for m, _ in results}
@@ -395,7 +397,7 @@ def main(argv=None):
 
     data = dict(
         bpy=bpy.app.version_string, arappp=arappp.__version__, operator=where,
-        shared_meshes=str(cl.SHARED_MESHES) if cl.SHARED_MESHES.is_dir() else None, only=args.only,
+        shared_meshes=str(ms.SHARED_MESHES) if ms.SHARED_MESHES.is_dir() else None, only=args.only,
         table1_meshes=list(TABLE1_MESHES), table2_meshes=list(TABLE2_MESHES), table4_meshes=list(TABLE4_MESHES),
         meshes=[dict(mesh=m.name, vertices=len(m.V), faces=len(m.F), boundary_loops=m.boundary_loops, note=m.note,
                      planar=is_planar(m.V), layout=m.name in layout_names,

@@ -133,27 +133,15 @@ def check_output(path, folder):
 
 
 def read_off(path):
-    with open(path, errors="replace") as fh:
-        tokens = [t for line in fh for t in line.split("#")[0].split()]
-    if not tokens or tokens[0] != "OFF":
-        raise BatchError("not an OFF file (no OFF header)")
+    """(vertex tuples, polygon tuples) of an OFF file, polygons as written (arappp.read_off)."""
+    import arappp
     try:
-        nv, nf = int(tokens[1]), int(tokens[2])
-        pos = 4
-        verts = [tuple(float(x) for x in tokens[pos + 3 * i:pos + 3 * i + 3]) for i in range(nv)]
-        pos += 3 * nv
-        faces = []
-        for _ in range(nf):
-            k = int(tokens[pos])
-            faces.append(tuple(int(x) for x in tokens[pos + 1:pos + 1 + k]))
-            pos += 1 + k
-    except (ValueError, IndexError):
-        raise BatchError("malformed OFF file (a number is missing or not a number)") from None
-    if any(len(v) != 3 for v in verts):
-        raise BatchError("malformed OFF file (the file ends inside the vertex list)")
-    if any(len(f) < 3 for f in faces) or any(not 0 <= i < nv for f in faces for i in f):
-        raise BatchError("malformed OFF file (a face has fewer than 3 vertices or a vertex id out of range)")
-    return verts, faces
+        v, polys = arappp.read_off(path, triangulate=False)
+    except arappp.MeshError as ex:
+        raise BatchError(ex.reason) from None
+    except OSError as ex:
+        raise BatchError("cannot read it: {}".format(ex.strerror or ex)) from None
+    return [tuple(p) for p in v.tolist()], [tuple(f.tolist()) for f in polys]
 
 
 def obj_positions(path):
@@ -182,19 +170,23 @@ def clear_scene():
         bpy.data.meshes.remove(me)
 
 
-def suzanne():
-    """Blender's monkey with seams along Smart UV Project's island boundaries."""
+def suzanne_with_seams(name="Suzanne"):
+    """Blender's monkey with seams along Smart UV Project's island boundaries (at its default angle
+    limit, 66 degrees), so every island is a disk: the one Suzanne of ``@suzanne``, the comparison
+    (``mesh_sets.suzanne_mesh``) and the tests."""
     import bpy
+    if bpy.context.object is not None and bpy.context.object.mode != 'OBJECT':
+        bpy.ops.object.mode_set(mode='OBJECT')
     bpy.ops.mesh.primitive_monkey_add()
     ob = bpy.context.object
-    ob.name = "Suzanne"
+    ob.name = name
     bpy.ops.object.mode_set(mode='EDIT')
     bpy.ops.mesh.select_all(action='SELECT')
     bpy.ops.uv.smart_project(angle_limit=math.radians(66.0), island_margin=0.0)
     bpy.ops.uv.select_all(action='SELECT')
     bpy.ops.uv.seams_from_islands(mark_seams=True)
     bpy.ops.object.mode_set(mode='OBJECT')
-    return [ob]
+    return ob
 
 
 def blender_error(ex):
@@ -218,7 +210,7 @@ def _import_mesh(path):
     import bpy
     if str(path) == "@suzanne":
         clear_scene()
-        return suzanne(), None
+        return [suzanne_with_seams()], None
     ext = path.suffix.lower()
     if ext == ".blend":
         bpy.ops.wm.open_mainfile(filepath=str(path))
@@ -254,16 +246,14 @@ def _import_mesh(path):
 
 
 def read_selection_seams(path):
+    """Seam edges of a CGAL selection file as vertex-id pairs (arappp.read_seams)."""
+    import arappp
     try:
-        lines = Path(path).read_text(errors="replace").splitlines()
-        ids = [int(x) for x in (lines[2].split() if len(lines) > 2 else [])]
+        return [tuple(p) for p in arappp.read_seams(path).tolist()]
     except OSError as ex:
         raise BatchError("seam file {}: cannot read it: {}".format(path, ex.strerror or ex)) from None
-    except ValueError:
-        raise BatchError("seam file {}: line 3 is not a list of vertex ids".format(path)) from None
-    if len(ids) % 2:
-        raise BatchError("seam file {}: line 3 has an odd number of vertex ids".format(path))
-    return list(zip(ids[0::2], ids[1::2]))
+    except arappp.MeshError as ex:
+        raise BatchError("seam file {}: {}".format(path, ex.reason)) from None
 
 
 def vertex_map(objs, file_positions):
@@ -391,9 +381,6 @@ def mesh_metrics(ob, skip_faces=()):
     uvl.data.foreach_get("uv", uv_all)
     uv = uv_all.reshape(-1, 2)[loops.ravel()].reshape(-1, 3, 2)
     m.update(arappp.distortion(co.reshape(-1, 3), tris, uv))
-    a = uv[:, 1] - uv[:, 0]
-    b = uv[:, 2] - uv[:, 0]
-    m["flipped"] = int(((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]) < 0).sum())
     m["finite"] = bool(np.isfinite(uv).all())
     return {k: (float(v) if isinstance(v, (float, np.floating)) else v) for k, v in m.items()}
 

@@ -26,7 +26,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent / "tests"))
 
-import compare_lib as cl  # noqa: E402
+import mesh_sets as ms  # noqa: E402
+import unwrap_methods as um  # noqa: E402
 import conftest as ct  # noqa: E402
 
 OPERATOR_MESHES = ("gen_bumps", "gen_holes", "gen_grid_hole", "gen_sphere", "shared/blob-closed", "shared/lion", "real/spot",
@@ -35,18 +36,18 @@ OPERATOR_MESHES = ("gen_bumps", "gen_holes", "gen_grid_hole", "gen_sphere", "sha
 
 def meshes():
     """(name, V, F, unwrap kwargs) for every mesh, generated first."""
-    out = [(m.name, m.V, m.F, {}) for m in cl.generated_meshes()]
+    out = [(m.name, m.V, m.F, {}) for m in ms.generated_meshes()]
     out.append(("gen_bump24",) + ct.height_field(24, 24) + ({},))
     out.append(("gen_grid_hole",) + ct.grid_with_hole(12) + ({},))
     out.append(("gen_l_disk",) + ct.l_shaped_disk() + ({},))
     out.append(("gen_sphere",) + ct.sphere(3) + ({"auto_cut": True},))
-    if cl.SHARED_MESHES.is_dir():
-        for m in cl.shared_meshes():
+    if ms.SHARED_MESHES.is_dir():
+        for m in ms.shared_meshes():
             closed = m.boundary_loops == 0
             kw = {"seams": m.seams} if m.seams is not None else ({"auto_cut": True} if closed else {})
             out.append(("shared/" + m.name, m.V, m.F, kw))
     # closed_meshes() is real/ (when present) and the generated torus.
-    for m in cl.closed_meshes():
+    for m in ms.closed_meshes():
         prefix = "" if m.name.startswith("gen_") else "real/"
         out.append((prefix + m.name, m.V, m.F, {"auto_cut": True}))
         out.append((prefix + m.name + " auto_seams", m.V, m.F, {"auto_seams": True}))
@@ -71,15 +72,15 @@ def core_fingerprints(selected):
 
 
 def operator_fingerprints(selected):
-    cl.ensure_operator()
+    um.ensure_operator()
     res = {}
     for name, V, F, kw in selected:
         if name not in OPERATOR_MESHES:
             continue
-        cl.clear_scene()
-        ob = cl.bpy_object(name, V, F, kw.get("seams"))
+        um.clear_scene()
+        ob = um.bpy_object(name, V, F, kw.get("seams"))
         opts = {"auto_seams": True} if kw.get("auto_seams") else {"auto_cut": bool(kw.get("auto_cut", False))}
-        uv, _, summary = cl.operator_unwrap(ob, F, **opts)
+        uv, _, summary = um.operator_unwrap(ob, F, **opts)
         key = "operator/" + name
         res[key] = digest(uv) if "FINISHED" in summary["status"] else "status:" + ",".join(summary["status"])
         print("{:<28} {}".format(key, res[key]), flush=True)

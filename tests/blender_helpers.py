@@ -92,21 +92,10 @@ def load_source_addon():
 
 
 def read_off(path):
-    with open(path) as fh:
-        tokens = [t for line in fh for t in line.split("#")[0].split()]
-    assert tokens[0] == "OFF"
-    nv, nf = int(tokens[1]), int(tokens[2])
-    pos = 4
-    verts = []
-    for _ in range(nv):
-        verts.append(tuple(float(x) for x in tokens[pos:pos + 3]))
-        pos += 3
-    faces = []
-    for _ in range(nf):
-        k = int(tokens[pos])
-        faces.append(tuple(int(x) for x in tokens[pos + 1:pos + 1 + k]))
-        pos += 1 + k
-    return verts, faces
+    """(vertex tuples, polygon tuples) of an OFF file, polygons as written (``arappp.read_off``)."""
+    import arappp
+    v, polys = arappp.read_off(path, triangulate=False)
+    return [tuple(p) for p in v.tolist()], [tuple(f.tolist()) for f in polys]
 
 
 def mesh_object(name, verts, faces):
@@ -133,20 +122,12 @@ def enter_edit(objs, select_all=True):
 
 
 def suzanne_with_seams(name="Suzanne"):
-    """Suzanne with seams along Smart UV Project's island boundaries (so every island is a disk)."""
-    import bpy
-    if bpy.context.object is not None and bpy.context.object.mode != 'OBJECT':
-        bpy.ops.object.mode_set(mode='OBJECT')
-    bpy.ops.mesh.primitive_monkey_add()
-    ob = bpy.context.object
-    ob.name = name
-    bpy.ops.object.mode_set(mode='EDIT')
-    bpy.ops.mesh.select_all(action='SELECT')
-    bpy.ops.uv.smart_project(angle_limit=1.15, island_margin=0.0)
-    bpy.ops.uv.select_all(action='SELECT')
-    bpy.ops.uv.seams_from_islands(mark_seams=True)
-    bpy.ops.object.mode_set(mode='OBJECT')
-    return ob
+    """Suzanne with seams along Smart UV Project's island boundaries (so every island is a disk): the
+    batch script's ``@suzanne``, one definition for the demo, the comparison and the tests."""
+    if str(REPO / "blender_scripts") not in sys.path:
+        sys.path.insert(0, str(REPO / "blender_scripts"))
+    import unwrap as batch
+    return batch.suzanne_with_seams(name)
 
 
 def face_uvs(ob):
@@ -156,49 +137,40 @@ def face_uvs(ob):
     return {p.index: [tuple(uvl.data[li].uv) for li in p.loop_indices] for p in me.polygons}
 
 
+def _loop_triangles(ob):
+    """(positions (V, 3), triangles (T, 3), per-corner UVs (T, 3, 2), polygon of each triangle) of the
+    active UV map, through the add-on's own reader of Blender's triangulation."""
+    import numpy as np
+    spec = importlib.util.spec_from_file_location("_arappp_distortion", ADDON_DIR / "distortion.py")
+    distortion = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(distortion)
+    co, tv, tuv, tpoly = distortion.mesh_triangles(ob.data)
+    return np.asarray(co, np.float64), tv, np.asarray(tuv, np.float64), tpoly
+
+
 def flipped_and_finite(ob):
-    """(flipped triangle count, all finite) of the active UV map, over the mesh's loop triangles."""
-    import math
-    me = ob.data
-    me.calc_loop_triangles()
-    uvl = me.uv_layers.active
-    flipped = 0
-    finite = True
-    for lt in me.loop_triangles:
-        (ax, ay), (bx, by), (cx, cy) = (tuple(uvl.data[i].uv) for i in lt.loops)
-        finite = finite and all(math.isfinite(c) for c in (ax, ay, bx, by, cx, cy))
-        if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) < 0:
-            flipped += 1
-    return flipped, finite
+    """(flipped triangle count, all finite) of the active UV map, over the mesh's loop triangles;
+    flipped as ``arappp.distortion`` counts it (reversed, not degenerate)."""
+    import numpy as np
+    import arappp
+    co, tv, tuv, _ = _loop_triangles(ob)
+    if len(tv) == 0:
+        return 0, True
+    return int(arappp.face_distortion(co, tv, tuv).flipped.sum()), bool(np.isfinite(tuv).all())
 
 
 def uv_island_count(ob, faces=None):
-    """Islands as connected components of faces sharing a vertex with the *same* UV."""
-    me = ob.data
-    uvl = me.uv_layers.active
-    faces = set(range(len(me.polygons))) if faces is None else set(faces)
-    parent = {f: f for f in faces}
-
-    def find(x):
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-    key_owner = {}
-    for p in me.polygons:
-        if p.index not in faces:
-            continue
-        for li in p.loop_indices:
-            v = me.loops[li].vertex_index
-            u = uvl.data[li].uv
-            key = (v, round(u[0], 6), round(u[1], 6))
-            if key in key_owner:
-                a, b = find(key_owner[key]), find(p.index)
-                if a != b:
-                    parent[a] = b
-            else:
-                key_owner[key] = p.index
-    return len({find(f) for f in faces})
+    """UV islands of the polygons ``faces`` (all by default): ``arappp.uv_islands`` on Blender's
+    triangulation, faces joined across edges whose UVs agree."""
+    import numpy as np
+    import arappp
+    _, tv, tuv, tpoly = _loop_triangles(ob)
+    if faces is not None:
+        keep = np.isin(tpoly, np.asarray(list(faces), dtype=np.int64))
+        tv, tuv = tv[keep], tuv[keep]
+    if len(tv) == 0:
+        return 0
+    return int(arappp.uv_islands(tv, tuv).max()) + 1
 
 
 def cube_with_uv_islands(name="UVCube", cuts=2):

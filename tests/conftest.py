@@ -96,32 +96,11 @@ def sphere(subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray]:
 
 
 def read_mesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """OFF or OBJ (triangles, or polygons fanned) as (V, 3) float64, (F, 3) int64."""
-    text = Path(path).read_text()
-    polys: list[list[int]] = []
-    if Path(path).suffix.lower() == ".off":
-        lines = [ln.split("#")[0].split() for ln in text.splitlines()]
-        lines = [t for t in lines if t]
-        head, body = lines[0], lines[1:]
-        if head[0].upper().endswith("OFF"):
-            head = head[1:] or body.pop(0)
-        nv, nf = int(head[0]), int(head[1])
-        verts = [list(map(float, t[:3])) for t in body[:nv]]
-        for t in body[nv : nv + nf]:
-            polys.append([int(x) for x in t[1 : 1 + int(t[0])]])
-    else:
-        verts = []
-        for ln in text.splitlines():
-            t = ln.split()
-            if not t:
-                continue
-            if t[0] == "v":
-                verts.append([float(x) for x in t[1:4]])
-            elif t[0] == "f":
-                ids = [int(x.split("/")[0]) for x in t[1:]]
-                polys.append([i - 1 if i > 0 else len(verts) + i for i in ids])
-    tris = [[p[0], p[k], p[k + 1]] for p in polys for k in range(1, len(p) - 1)]
-    return np.array(verts, dtype=np.float64), np.array(tris, dtype=np.int64)
+    """OFF or OBJ (triangles, or polygons fanned) as (V, 3) float64, (F, 3) int64: the binding's
+    reader, which is the core's."""
+    import arappp
+
+    return arappp.read_mesh(path)
 
 
 def grid_with_hole(n: int = 12) -> tuple[np.ndarray, np.ndarray]:

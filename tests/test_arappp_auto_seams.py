@@ -14,7 +14,7 @@ from conftest import height_field, sphere
 import arappp
 
 sys.path.insert(0, str(REPO / "blender_scripts"))
-from compare_lib import measure  # noqa: E402
+from uv_measure import measure  # noqa: E402
 
 
 def torus(n_major: int = 48, n_minor: int = 16, r_major: float = 1.0, r_minor: float = 0.35):

@@ -57,6 +57,7 @@ def test_a_malformed_off_file_names_its_line(tmp_path, text, line, words):
     err = info.value
     assert err.kind == "InvalidFile" and err.line == line
     assert str(err).startswith(f"{p}: line {line}: malformed OFF file") and words in str(err), str(err)
+    assert err.path == str(p) and str(err) == f"{p}: {err.reason}"
 
 
 def test_not_an_off_file_and_a_missing_file(tmp_path):

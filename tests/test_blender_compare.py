@@ -3,7 +3,7 @@
 Claim: with default options, the add-on's operator gives lower area distortion than Blender 5.0's
 ANGLE_BASED and CONFORMAL unwraps on the same mesh, and no flipped face. Every mesh runs in a fresh bpy
 process (blender_helpers.run_in_blender); the three unwraps run on one bpy mesh built from the same
-vertex and face arrays, and their per-corner UVs go through compare_lib.measure (arappp.distortion).
+vertex and face arrays, and their per-corner UVs go through uv_measure.measure (arappp.distortion).
 MINIMUM_STRETCH is left out: the claim is not about it, and it is the slow one (tens of seconds on
 face.obj).
 """
@@ -16,7 +16,8 @@ import pytest
 from blender_helpers import REPO, SHARED_MESHES, run_in_blender
 
 sys.path.insert(0, str(REPO / "blender_scripts"))
-import compare_lib as cl  # noqa: E402
+import mesh_sets as ms  # noqa: E402
+import uv_measure as uvm  # noqa: E402
 
 # Measured: bump-domain.obj is planar (z = 0 everywhere). ANGLE_BASED, CONFORMAL and ARAP++ all
 # reproduce the plane; what is left is the rounding of Blender's float32 UV storage: area 1.46e-6
@@ -36,24 +37,27 @@ BODY = """
 import sys
 sys.path.insert(0, {scripts!r})
 import numpy as np
-import compare_lib as cl
-cl.ensure_operator()
+import arappp
+import mesh_sets as ms
+import unwrap_methods as um
+import uv_measure as uvm
+um.ensure_operator()
 from blender_helpers import emit
 name = {name!r}
 if name.startswith("gen_"):
-    mesh = next(m for m in cl.generated_meshes() if m.name == name)
+    mesh = next(m for m in ms.generated_meshes() if m.name == name)
 else:
-    path = cl.SHARED_MESHES / name
-    V, F = cl.read_off(path) if path.suffix == ".off" else cl.read_obj(path)
-    mesh = cl.Mesh(path.stem, V, F)
-cl.clear_scene()
-ob = cl.bpy_object(mesh.name, mesh.V, mesh.F)
+    path = ms.SHARED_MESHES / name
+    V, F = arappp.read_mesh(path)
+    mesh = ms.Mesh(path.stem, V, F)
+um.clear_scene()
+ob = um.bpy_object(mesh.name, mesh.V, mesh.F)
 out = dict(faces=len(mesh.F), boundary_loops=mesh.boundary_loops)
 for method in ("ANGLE_BASED", "CONFORMAL"):
-    uv, _ = cl.blender_unwrap(ob, mesh.F, method)
-    out[method] = cl.measure(mesh.V, mesh.F, uv)
-uv, _, summary = cl.operator_unwrap(ob, mesh.F)
-out["ARAPPP"] = cl.measure(mesh.V, mesh.F, uv)
+    uv, _ = um.blender_unwrap(ob, mesh.F, method)
+    out[method] = uvm.measure(mesh.V, mesh.F, uv)
+uv, _, summary = um.operator_unwrap(ob, mesh.F)
+out["ARAPPP"] = uvm.measure(mesh.V, mesh.F, uv)
 out["status"] = summary["status"]
 out["failed"] = summary.get("failed")
 emit(out)
@@ -107,7 +111,7 @@ def test_planar_mesh_is_reproduced(tmp_path):
     assert res["ARAPPP"]["area"] < 1e-5 and res["ARAPPP"]["angle"] < 1e-5, res["ARAPPP"]
     assert res["ARAPPP"]["flipped"] == 0
     import arappp
-    V, F = cl.read_obj(SHARED_MESHES / "bump-domain.obj")
+    V, F = arappp.read_mesh(SHARED_MESHES / "bump-domain.obj")
     m = arappp.unwrap(V, F).metrics
     assert m["area"] < 1e-9 and m["angle"] < 1e-9, m
 
@@ -119,7 +123,7 @@ def test_no_flip_guarantee_holds_for_approach_1():
     import arappp
     flipped = {}
     for name in ("pig.off", "head.off", "holes.off", "lion.off"):
-        V, F = cl.read_off(SHARED_MESHES / name)
+        V, F = arappp.read_mesh(SHARED_MESHES / name)
         flipped[name] = arappp.unwrap(V, F, holes="lscm_init").metrics["flipped"]
     assert not any(flipped.values()), flipped
 
@@ -128,14 +132,14 @@ def test_no_flip_guarantee_holds_for_approach_1():
 
 def test_measure_ignores_island_scale_and_placement():
     # Packers scale and move islands differently; measure() must not see that.
-    V, F = cl.heightfield(12, "bumps")
+    V, F = ms.heightfield(12, "bumps")
     half = len(F) // 2
     Vd = np.concatenate([V, V + [3.0, 0, 0]])
     Fd = np.concatenate([F, F + len(V)])
     uv = np.concatenate([V[F][:, :, :2], V[F][:, :, :2]])
     moved = uv.copy()
     moved[len(F):] = moved[len(F):] * 0.1 + [5.0, 5.0]
-    a, b = cl.measure(Vd, Fd, uv), cl.measure(Vd, Fd, moved)
+    a, b = uvm.measure(Vd, Fd, uv), uvm.measure(Vd, Fd, moved)
     assert a["islands"] == b["islands"] == 2
     for key in ("angle", "area", "l2_stretch"):
         assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-12)
@@ -143,27 +147,29 @@ def test_measure_ignores_island_scale_and_placement():
 
 
 def test_chart_flips_tells_mirrored_charts_from_folds():
-    V, F = cl.heightfield(8, "bumps")
+    V, F = ms.heightfield(8, "bumps")
     uv = V[F][:, :, :2].copy()
     mirrored = uv.copy()
     mirrored[:, :, 0] *= -1.0  # a reflection of the whole chart: every face reversed, no fold
-    c = cl.chart_flips(F, mirrored)
+    c = uvm.chart_flips(V, F, mirrored)
     assert c == dict(charts=1, mirrored_charts=1, folds=0, charts_with_folds=0, raw_flipped=len(F))
     folded = uv.copy()
     # Drag one interior vertex (in all its corners, so the chart stays connected) past its neighbours.
     v = 3 * 8 + 3
     folded[F == v] = uv[F == v + 2][0] + [0.3, 0.0]
-    c = cl.chart_flips(F, folded)
+    c = uvm.chart_flips(V, F, folded)
     assert c["charts"] == 1 and c["mirrored_charts"] == 0
     assert 0 < c["folds"] == c["raw_flipped"] < len(F) // 2
 
 
 @needs_shared
-def test_cut_mesh_opens_blob_closed_to_a_disk():
-    V, F = cl.read_off(SHARED_MESHES / "blob-closed.off")
-    seams = cl.read_selection_seams(SHARED_MESHES / "blob.selection.txt")
-    Vc, Fc, orig = cl.cut_mesh(V, F, seams)
-    assert cl.boundary_loop_count(Fc) == 1
+def test_the_baselines_cut_opens_blob_closed_to_a_disk():
+    import arappp
+    V, F = arappp.read_mesh(SHARED_MESHES / "blob-closed.off")
+    seams = arappp.read_seams(SHARED_MESHES / "blob.selection.txt")
+    cut = arappp.cut_along_seams(F, seams, vertex_count=len(V))
+    Fc = cut.faces
+    assert ms.boundary_loop_count(Fc) == 1
     e = np.unique(np.sort(np.concatenate([Fc[:, [0, 1]], Fc[:, [1, 2]], Fc[:, [2, 0]]]), axis=1), axis=0)
-    assert len(Vc) - len(e) + len(Fc) == 1  # Euler characteristic of a disk
-    assert np.array_equal(orig[Fc], F)
+    assert cut.vertex_count - len(e) + len(Fc) == 1  # Euler characteristic of a disk
+    assert np.array_equal(cut.original_vertex[Fc], F)

@@ -139,8 +139,8 @@ def test_filled_tables_have_rows():
 def test_iteration_note_reads_the_history_not_its_length():
     arappp = pytest.importorskip("arappp")
     import compare  # blender_scripts/compare.py: bpy is only imported in main()
-    import compare_lib as cl
-    V, F = cl.heightfield(12, "bumps")
+    import mesh_sets as ms
+    V, F = ms.heightfield(12, "bumps")
     r = arappp.unwrap(V, F)
     note = compare.iteration_note(r)
     assert note == "largest island: {} local/global iteration(s)".format(r.history[-1]["iteration"])

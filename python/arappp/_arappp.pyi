@@ -29,6 +29,10 @@ class MeshError(ValueError):
     # Set only by the file readers (kind "InvalidFile"):
     line: int | None
     """1-based line of the file at fault, or None when the parser does not know it."""
+    path: str
+    """The file."""
+    reason: str
+    """The message without the leading ``path: ``."""
     # Set only when raised for a failed island (on_island_error="raise"):
     island: int
     """Index of the first failed island in ``result.islands``."""

@@ -686,11 +686,16 @@ fn file_text(path: &str) -> PyResult<String> {
     }
 }
 
-/// A file the parsers refuse: MeshError of kind "InvalidFile", with `line`
-/// (1-based) when the parser knows it.
+/// A file the parsers refuse: MeshError of kind "InvalidFile" whose message
+/// is "path: reason", with `path`, `reason` and `line` (1-based, when the
+/// parser knows it) as attributes, so a caller that names the file itself
+/// can show the reason alone.
 fn file_error(py: Python<'_>, path: &str, message: String, line: Option<usize>) -> PyErr {
     let err = mesh_error(py, format!("{path}: {message}"), "InvalidFile");
-    let _ = err.value(py).setattr("line", line);
+    let value = err.value(py);
+    let _ = value.setattr("line", line);
+    let _ = value.setattr("path", path);
+    let _ = value.setattr("reason", message);
     err
 }
 
