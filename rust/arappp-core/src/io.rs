@@ -184,7 +184,9 @@ pub fn parse_off_polygons(text: &str) -> Result<OffPolygons, FileError> {
         let mut p = [0.0; 3];
         for (k, c) in p.iter_mut().enumerate() {
             let (l, t) = next(&format!("coordinate {} of vertex {v} ({nv} vertices declared)", k + 1))?;
-            *c = t.parse::<f64>().map_err(|_| file_error(l, format!("malformed OFF file: coordinate {t:?} of vertex {v} is not a number")))?;
+            *c = t
+                .parse::<f64>()
+                .map_err(|_| file_error(l, format!("malformed OFF file: coordinate {t:?} of vertex {v} is not a number")))?;
         }
         positions.push(p);
     }
@@ -279,6 +281,9 @@ mod tests {
         assert_eq!(parse_off_polygons("ply\n").unwrap_err().to_string(), "not an OFF file (no OFF header)");
         let quad = parse_off_polygons("OFF\n4 1 0\n0 0 0 1 0 0 1 1 0 0 1 0\n4 0 1 2 3\n").unwrap();
         assert_eq!((quad.face_start, quad.corners), (vec![0, 4], vec![0, 1, 2, 3]));
-        assert_eq!(parse_off("OFF8 0 0\n").unwrap_err(), "line 1: malformed OFF file: it ends before coordinate 1 of vertex 0 (8 vertices declared)");
+        assert_eq!(
+            parse_off("OFF8 0 0\n").unwrap_err(),
+            "line 1: malformed OFF file: it ends before coordinate 1 of vertex 0 (8 vertices declared)"
+        );
     }
 }

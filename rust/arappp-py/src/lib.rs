@@ -715,9 +715,7 @@ fn read_mesh<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyAny>, B
     let ext = std::path::Path::new(path).extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let mesh = match ext.as_str() {
         "obj" => core::io::parse_obj(&text).map_err(|e| file_error(py, path, e, None))?,
-        "off" => {
-            core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?.into_triangles()
-        }
+        "off" => core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?.into_triangles(),
         _ => return Err(file_error(py, path, "unknown mesh format (expected .obj or .off)".to_string(), None)),
     };
     Ok((positions_array(py, &mesh.positions)?, pairs_array(py, &mesh.faces)?))
@@ -726,7 +724,10 @@ fn read_mesh<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyAny>, B
 /// Native entry point behind `arappp.read_off(triangulate=False)`: (positions
 /// (V, 3), face_start (F + 1,), corners (C,)), the polygons as written.
 #[pyfunction]
-fn read_off_polygons<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>)> {
+fn read_off_polygons<'py>(
+    py: Python<'py>,
+    path: &str,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>)> {
     let text = file_text(path)?;
     let off = core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
     Ok((positions_array(py, &off.positions)?, PyArray1::from_vec(py, off.face_start), PyArray1::from_vec(py, off.corners)))
@@ -775,7 +776,12 @@ fn corner_uv_rows<'a>(py: Python<'_>, uv: &'a PyReadonlyArray3<'_, f64>) -> PyRe
 /// Native entry point behind `arappp.uv_islands`: (island of every face (F,),
 /// island count) of per-corner `uv`.
 #[pyfunction]
-fn uv_islands<'py>(py: Python<'py>, vertex_count: usize, faces: Indices<'py>, uv: PyReadonlyArray3<'py, f64>) -> PyResult<(Bound<'py, PyArray1<u32>>, usize)> {
+fn uv_islands<'py>(
+    py: Python<'py>,
+    vertex_count: usize,
+    faces: Indices<'py>,
+    uv: PyReadonlyArray3<'py, f64>,
+) -> PyResult<(Bound<'py, PyArray1<u32>>, usize)> {
     let face_rows = faces.rows::<3>("faces")?;
     let corner_uv = corner_uv_rows(py, &uv)?;
     let islands = detached(py, || {
@@ -788,7 +794,12 @@ fn uv_islands<'py>(py: Python<'py>, vertex_count: usize, faces: Indices<'py>, uv
 /// Native entry point behind `arappp.face_distortion`: the per-face terms of
 /// the §3.2 metrics of per-corner `uv`, as a dict of arrays.
 #[pyfunction]
-fn face_distortion<'py>(py: Python<'py>, vertices: PyReadonlyArray2<'py, f64>, faces: Indices<'py>, uv: PyReadonlyArray3<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
+fn face_distortion<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    faces: Indices<'py>,
+    uv: PyReadonlyArray3<'py, f64>,
+) -> PyResult<Bound<'py, PyDict>> {
     let positions: &[[f64; 3]] = rows(&vertices, "vertices")?;
     let face_rows = faces.rows::<3>("faces")?;
     let corner_uv = corner_uv_rows(py, &uv)?;
