@@ -145,19 +145,15 @@ def read_off(path):
 
 
 def obj_positions(path):
-    """The OBJ's vertex positions in file order, or None when a "v" line is not three numbers
-    (Blender's importer may still read it; only the seam-file mapping then loses its check)."""
-    verts = []
-    with open(path, errors="replace") as fh:
-        for line in fh:
-            if line.startswith("v "):
-                try:
-                    verts.append(tuple(float(x) for x in line.split()[1:4]))
-                except ValueError:
-                    return None
-                if len(verts[-1]) != 3:
-                    return None
-    return verts
+    """The OBJ's vertex positions in file order (arappp.read_mesh), or None when the binding's reader
+    refuses the file (Blender's importer may still read it; only the seam-file mapping then loses its
+    check)."""
+    import arappp
+    try:
+        v, _ = arappp.read_mesh(path)
+    except (arappp.MeshError, OSError):
+        return None
+    return [tuple(p) for p in v.tolist()]
 
 
 def clear_scene():
