@@ -721,13 +721,13 @@ fn read_mesh<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyAny>, B
     Ok((positions_array(py, &mesh.positions)?, pairs_array(py, &mesh.faces)?))
 }
 
+/// (positions (V, 3), face_start (F + 1,), corners (C,)).
+type PolygonArrays<'py> = (Bound<'py, PyAny>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
+
 /// Native entry point behind `arappp.read_off(triangulate=False)`: (positions
 /// (V, 3), face_start (F + 1,), corners (C,)), the polygons as written.
 #[pyfunction]
-fn read_off_polygons<'py>(
-    py: Python<'py>,
-    path: &str,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>)> {
+fn read_off_polygons<'py>(py: Python<'py>, path: &str) -> PyResult<PolygonArrays<'py>> {
     let text = file_text(path)?;
     let off = core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
     Ok((positions_array(py, &off.positions)?, PyArray1::from_vec(py, off.face_start), PyArray1::from_vec(py, off.corners)))
