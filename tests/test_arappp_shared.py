@@ -50,9 +50,7 @@ def test_disk_meshes_round_trip(shared_mesh, name):
 
 def test_closed_blob_with_seams(shared_mesh, shared_meshes):
     v, f = shared_mesh("blob-closed.off")
-    lines = (shared_meshes / "blob.selection.txt").read_text().splitlines()
-    ids = [int(x) for x in lines[2].split()]
-    seams = np.array(ids).reshape(-1, 2)
+    seams = arappp.read_seams(shared_meshes / "blob.selection.txt")
     with pytest.raises(arappp.MeshError, match="auto_cut"):
         arappp.unwrap(v, f)
     r = arappp.unwrap(v, f, seams=seams)
