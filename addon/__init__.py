@@ -4,6 +4,8 @@
 import bpy
 
 from . import apps, operators
+# For scripts: the operator's run as a function that returns its summary (see unwrap.unwrap_objects).
+from .unwrap import default_settings, unwrap_objects  # noqa: F401
 
 
 def _menus():

@@ -206,9 +206,11 @@ def unwrap_with(objs, method):
     summary = None
     try:
         if method == "arappp":
-            status = bpy.ops.uv.arappp_unwrap(pack_islands=True, margin=0.001, correct_aspect=False)
-            mod = batch.operator_module()
-            summary = dict(getattr(mod, "last_summary", None) or {}) if mod else {}
+            summary = batch.addon_package().unwrap_objects(bpy.context, pack_islands=True, margin=0.001,
+                                                           correct_aspect=False)
+            status = set(summary["status"])
+            if 'FINISHED' not in status:
+                raise RuntimeError("; ".join(msg for level, msg in summary["reports"] if level == 'ERROR'))
         else:
             status = bpy.ops.uv.unwrap(method=method.upper(), margin=0.001, correct_aspect=False)
     except RuntimeError as ex:  # an operator that reports an error raises from a script

@@ -88,7 +88,7 @@ def run_mesh(mesh):
     record(rows, mesh, "xatlas", "other", lambda: cl.run_xatlas(V, F) + ("",))
 
     def op():
-        uv, sec, summ = cl.operator_unwrap(ob, F)
+        uv, sec, summ = cl.addon_unwrap(ob, F)
         return uv, sec, "{} island(s)".format(summ.get("islands"))
     record(rows, mesh, "ARAP++ (operator)", "ARAP++", op)
 

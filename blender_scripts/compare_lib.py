@@ -489,16 +489,29 @@ def blender_unwrap(ob, F, method):
 
 
 def operator_unwrap(ob, F, **opts):
-    """The add-on's operator (defaults unless given); returns (per-corner UVs, seconds, summary)."""
+    """The add-on's operator as a user runs it (``bpy.ops``, undo step included; defaults unless
+    given); returns (per-corner UVs, seconds, {"status": what it returned})."""
     import bpy
     edit_all(ob)
     t = time.perf_counter()
-    res = bpy.ops.uv.arappp_unwrap(**opts)
+    try:
+        status = sorted(bpy.ops.uv.arappp_unwrap(**opts))
+    except RuntimeError as ex:  # an ERROR report raises from a script
+        status = ["ERROR: {}".format(str(ex).strip())]
     sec = time.perf_counter() - t
-    mod = sys.modules.get("arap_pp_uv.operators") or next(
-        (m for n, m in sys.modules.items() if n.endswith("arap_pp_uv.operators")), None)
-    summary = dict(getattr(mod, "last_summary", None) or {})
-    summary["status"] = sorted(res)
+    return read_loop_uvs(ob, F), sec, dict(status=status)
+
+
+def addon_unwrap(ob, F, **opts):
+    """The same run through the add-on's ``unwrap_objects`` (what the operator's ``execute`` calls),
+    which returns the run's summary; returns (per-corner UVs, seconds, summary)."""
+    import bpy
+    import unwrap as batch
+    edit_all(ob)
+    addon = batch.addon_package()
+    t = time.perf_counter()
+    summary = addon.unwrap_objects(bpy.context, **opts)
+    sec = time.perf_counter() - t
     return read_loop_uvs(ob, F), sec, summary
 
 

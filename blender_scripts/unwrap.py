@@ -45,13 +45,16 @@ def parse_args(argv):
     ap.add_argument("output")
     ap.add_argument("--seams", help="CGAL selection file; default IN.selection.txt when it exists")
     ap.add_argument("--no-seam-file", action="store_true", help="ignore IN.selection.txt")
-    ap.add_argument("--weights", default="mean_value",
+    # The core's defaults, from the one place they are written (arappp.unwrap's signature).
+    import arappp
+    d = arappp.unwrap_defaults()
+    ap.add_argument("--weights", default=d["weights"],
                     choices=["mean_value", "cotan", "shape_preserving", "intrinsic", "uniform"])
-    ap.add_argument("--fitting", default="isometric", choices=["isometric", "conformal", "authalic"])
-    ap.add_argument("--iterations", type=int, default=5)
-    ap.add_argument("--tolerance", type=float, default=1e-3)
-    ap.add_argument("--stretch-theta", type=float, default=None)
-    ap.add_argument("--holes", default="virtual_nodes", choices=["virtual_nodes", "lscm_init"])
+    ap.add_argument("--fitting", default=d["fitting"], choices=["isometric", "conformal", "authalic"])
+    ap.add_argument("--iterations", type=int, default=d["max_iterations"])
+    ap.add_argument("--tolerance", type=float, default=d["tolerance"])
+    ap.add_argument("--stretch-theta", type=float, default=d["stretch_theta"])
+    ap.add_argument("--holes", default=d["holes"], choices=["virtual_nodes", "lscm_init"])
     ap.add_argument("--seams-from-uv", action="store_true",
                     help="mark seams where the active UV map is split, as UV > Seams from Islands does")
     ap.add_argument("--auto-cut", action="store_true", help="cut closed islands open")
@@ -86,11 +89,15 @@ def ensure_operator(force_source=False):
     return "source"
 
 
-def operator_module():
-    for name, mod in list(sys.modules.items()):
-        if name.endswith("arap_pp_uv.operators") or name == "arap_pp_uv.operators":
-            return mod
-    return None
+def addon_package():
+    """The add-on's package, installed or from this checkout: the one whose operator is registered.
+
+    Its ``unwrap_objects`` is what the operator runs, and returns the run's summary."""
+    import bpy
+    cls = getattr(bpy.types, "UV_OT_arappp_unwrap", None)
+    if cls is None:
+        raise BatchError("the ARAP++ operator is not registered")
+    return importlib.import_module(cls.__module__.rpartition(".")[0])
 
 
 # ---- reading ---------------------------------------------------------------------------------
@@ -333,29 +340,29 @@ def unwrap_objects(objs, args):
     bpy.context.view_layer.objects.active = objs[0]
     bpy.ops.object.mode_set(mode='EDIT')
     bpy.ops.mesh.select_all(action='SELECT')
-    mod = operator_module()
-    if mod is not None:
-        mod.last_summary = None
+    addon = addon_package()
     t0 = time.perf_counter()
-    try:
-        result = bpy.ops.uv.arappp_unwrap(
-            seams_from_uv=args.seams_from_uv, weights=args.weights, fitting=args.fitting,
-            iterations=args.iterations, tolerance=args.tolerance,
-            use_stretch=args.stretch_theta is not None,
-            stretch_theta=args.stretch_theta if args.stretch_theta is not None else 1.0,
-            holes=args.holes, auto_cut=args.auto_cut, no_flip=not args.allow_flip,
-            pack_islands=not args.no_pack, margin=args.margin, correct_aspect=False)
-    except RuntimeError as ex:
-        # bpy.ops raises on any ERROR report. A run that finished (a solver error in one island)
-        # left its summary, and its failed islands are in it; a cancelled run changed nothing.
-        result = None
-        if getattr(mod, "last_summary", None) is None:
-            bpy.ops.object.mode_set(mode='OBJECT')
-            raise BatchError(blender_error(ex)) from None
+    summary = addon.unwrap_objects(
+        bpy.context, bpy.context.objects_in_mode_unique_data, report=_print_report,
+        seams_from_uv=args.seams_from_uv, weights=args.weights, fitting=args.fitting,
+        iterations=args.iterations, tolerance=args.tolerance,
+        use_stretch=args.stretch_theta is not None,
+        **(dict(stretch_theta=args.stretch_theta) if args.stretch_theta is not None else {}),
+        holes=args.holes, auto_cut=args.auto_cut, no_flip=not args.allow_flip,
+        pack_islands=not args.no_pack, margin=args.margin, correct_aspect=False)
     seconds = time.perf_counter() - t0
     bpy.ops.object.mode_set(mode='OBJECT')
-    summary = dict(getattr(mod, "last_summary", None) or {}) if mod else {}
-    return result or {'FINISHED'}, seconds, summary
+    if 'FINISHED' not in summary["status"]:
+        # A cancelled run changed nothing; its ERROR lines say why.
+        errors = [msg for level, msg in summary["reports"] if level == 'ERROR']
+        raise BatchError("; ".join(errors) or "cancelled")
+    result = {'FINISHED'}
+    return result, seconds, summary
+
+
+def _print_report(level, message):
+    # As Blender prints an operator's reports: "Info: ...", "Warning: ...", "Error: ...".
+    print("{}: {}".format(sorted(level)[0].capitalize(), message), file=sys.stderr, flush=True)
 
 
 def mesh_metrics(ob, skip_faces=()):

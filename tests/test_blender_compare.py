@@ -52,7 +52,7 @@ out = dict(faces=len(mesh.F), boundary_loops=mesh.boundary_loops)
 for method in ("ANGLE_BASED", "CONFORMAL"):
     uv, _ = cl.blender_unwrap(ob, mesh.F, method)
     out[method] = cl.measure(mesh.V, mesh.F, uv)
-uv, _, summary = cl.operator_unwrap(ob, mesh.F)
+uv, _, summary = cl.addon_unwrap(ob, mesh.F)
 out["ARAPPP"] = cl.measure(mesh.V, mesh.F, uv)
 out["status"] = summary["status"]
 out["failed"] = summary.get("failed")

@@ -54,6 +54,7 @@ __all__ = [
     "lscm",
     "overlaps",
     "unwrap",
+    "unwrap_defaults",
 ]
 
 Weights = Literal["uniform", "shape_preserving", "mean_value", "cotan", "intrinsic"]
@@ -166,6 +167,10 @@ class Island:
     """Why the island could not be unwrapped (its UVs are then 0), else ``None``."""
     error_kind: str | None
     """The core's error variant, e.g. ``"ClosedIsland"``, else ``None``."""
+    error_face: int | None
+    """The first face ``error`` names (the caller's id, see ``face_ids``), else ``None``."""
+    error_vertex: int | None
+    """The first vertex ``error`` names (the caller's id, see ``vertex_ids``), else ``None``."""
     history: list[IterationRecord]
     timings: Timings
     genus: int | None
@@ -351,6 +356,8 @@ def _result(native: dict, faces: np.ndarray | None = None) -> Unwrap:
             metrics=i["metrics"],
             error=i["error"],
             error_kind=i["error_kind"],
+            error_face=i["error_face"],
+            error_vertex=i["error_vertex"],
             history=i["history"],
             timings=i["timings"],
             genus=i["genus"],
@@ -384,6 +391,29 @@ def _face_groups(x: Any, count: int) -> np.ndarray:
     return np.ascontiguousarray(a, dtype=np.uint32)
 
 
+def _id_table(x: Any, name: str) -> np.ndarray | None:
+    if x is None:
+        return None
+    a = _as_array(x, name)
+    if a.ndim != 1 or a.dtype.kind not in "iu":
+        raise _input_error(f"{name} must be a one-dimensional integer array, got {a.dtype} {a.shape}")
+    if a.size and (a.min() < 0 or a.max() > np.iinfo(np.uint32).max):
+        raise _input_error(f"{name} must be ids in [0, 2**32)")
+    return np.ascontiguousarray(a, dtype=np.uint32)
+
+
+def unwrap_defaults() -> dict[str, Any]:
+    """The keyword defaults of :func:`unwrap`, by name: the one place callers (the Blender add-on,
+    the batch script) take their defaults from."""
+    import inspect
+
+    return {
+        name: p.default
+        for name, p in inspect.signature(unwrap).parameters.items()
+        if p.kind is inspect.Parameter.KEYWORD_ONLY
+    }
+
+
 def _check_island_errors(result: Unwrap, on_island_error: str) -> Unwrap:
     if on_island_error == "keep":
         return result
@@ -396,7 +426,7 @@ def _check_island_errors(result: Unwrap, on_island_error: str) -> Unwrap:
             "pass on_island_error='keep' to get the other islands"
         )
         err.kind = island.error_kind
-        err.face = err.vertex = None
+        err.face, err.vertex = island.error_face, island.error_vertex
         err.island = n
         err.result = result
         raise err
@@ -440,6 +470,9 @@ def unwrap(
     chart_l2_bound: float = DEFAULT_CHART_L2_BOUND,
     chart_area_bound: float | None = DEFAULT_CHART_AREA_BOUND,
     face_groups: npt.ArrayLike | None = None,
+    vertex_ids: npt.ArrayLike | None = None,
+    face_ids: npt.ArrayLike | None = None,
+    face_island: npt.ArrayLike | None = None,
 ) -> Unwrap:
     """Unwraps a triangle mesh with ARAP++.
 
@@ -503,6 +536,13 @@ def unwrap(
         face_groups: with ``auto_seams``, (F,) ids: faces with the same id
             stay in one chart (pass the polygon each triangle comes from, so
             no polygon is split between two charts).
+        vertex_ids, face_ids, face_island: the caller's names for the
+            input's elements, used in errors only (their text and the
+            ``error_face``/``error_vertex``/``island`` fields): vertex ``v`` is
+            ``vertex_ids[v]``, face ``f`` is ``face_ids[f]`` (a polygon mesh's
+            own ids when the input is its triangles), and an error's island
+            is ``face_island`` of the island's first face. Each (N,) uint32,
+            or ``None`` to keep the input ids.
 
     Faces on the same three vertices (either orientation) are each unwrapped
     as an island of one face and listed in ``result.duplicate_faces``; the rest
@@ -551,6 +591,9 @@ def unwrap(
         chart_l2=float(chart_l2_bound),
         chart_area=None if chart_area_bound is None else float(chart_area_bound),
         face_groups=None if face_groups is None or not auto_seams else _face_groups(face_groups, f.shape[0]),
+        vertex_ids=_id_table(vertex_ids, "vertex_ids"),
+        face_ids=_id_table(face_ids, "face_ids"),
+        face_island=_id_table(face_island, "face_island"),
     )
     if not auto_seams:
         return _check_island_errors(_result(native, f), on_island_error)

@@ -55,6 +55,9 @@ def unwrap(
     chart_l2: float = ...,
     chart_area: float | None = ...,
     face_groups: npt.NDArray[np.uint32] | None = ...,
+    vertex_ids: npt.NDArray[np.uint32] | None = ...,
+    face_ids: npt.NDArray[np.uint32] | None = ...,
+    face_island: npt.NDArray[np.uint32] | None = ...,
 ) -> dict[str, Any]: ...
 def distortion(
     vertices: npt.NDArray[np.float64],

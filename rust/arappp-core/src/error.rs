@@ -168,6 +168,46 @@ impl MeshError {
         }
     }
 
+    /// The same error with every vertex, face and island id it names passed
+    /// through `vertex`, `face` and `island`: how a caller that numbered its
+    /// input its own way (an island's local ids, the triangles of a polygon
+    /// mesh) names the elements its user knows, in the fields and the text.
+    pub fn map_ids(self, vertex: impl Fn(u32) -> u32, face: impl Fn(usize) -> usize, island: impl Fn(usize) -> usize) -> MeshError {
+        let v = &vertex;
+        let f = &face;
+        use MeshError::*;
+        match self {
+            RepeatedVertexInFace { face, vertex, corners } => RepeatedVertexInFace { face: f(face), vertex: v(vertex), corners: corners.map(v) },
+            DuplicateFace { first, second, vertices } => DuplicateFace { first: f(first), second: f(second), vertices: vertices.map(v) },
+            NonManifoldEdge { a, b, face_count, faces } => NonManifoldEdge { a: v(a), b: v(b), face_count, faces: faces.into_iter().map(f).collect() },
+            InconsistentOrientation { a, b, first, second } => InconsistentOrientation { a: v(a), b: v(b), first: f(first), second: f(second) },
+            NonManifoldVertex { vertex, fans } => NonManifoldVertex { vertex: v(vertex), fans },
+            UnreferencedVertex { vertex } => UnreferencedVertex { vertex: v(vertex) },
+            NonOrientable { face } => NonOrientable { face: f(face) },
+            InvalidFixedVertex { vertex } => InvalidFixedVertex { vertex: v(vertex) },
+            NonFiniteResult { vertex } => NonFiniteResult { vertex: v(vertex) },
+            NoFlipFreeMap { face, reason } => NoFlipFreeMap { face: face.map(f), reason },
+            IndexOutOfRange { face, index, vertex_count } => IndexOutOfRange { face: f(face), index, vertex_count },
+            NonFiniteCoordinate { vertex, position } => match u32::try_from(vertex) {
+                Ok(x) => NonFiniteCoordinate { vertex: v(x) as usize, position },
+                Err(_) => NonFiniteCoordinate { vertex, position },
+            },
+            SeamNotAnEdge { a, b } => SeamNotAnEdge { a: v(a), b: v(b) },
+            InvalidPin { index, vertex, uv, reason } => InvalidPin { index, vertex: v(vertex), uv, reason },
+            ClosedIsland { island: i, genus, boundaries } => ClosedIsland { island: island(i), genus, boundaries },
+            CutFailed { island: i, genus, boundaries, reason } => CutFailed { island: island(i), genus, boundaries, reason },
+            // Nothing in these names an element.
+            e @ (Empty { .. }
+            | ClosedMesh { .. }
+            | MultipleComponents { .. }
+            | MultipleBoundaries { .. }
+            | NotADisk { .. }
+            | InvalidOption(_)
+            | ShapeMismatch(_)
+            | Factorization(_)) => e,
+        }
+    }
+
     /// The island the error names, if it names one.
     pub fn island(&self) -> Option<usize> {
         match self {

@@ -503,36 +503,5 @@ fn to_input_ids(e: MeshError, island: &Island, to_island: Option<&[u32]>) -> Mes
         in_island.and_then(|i| island.original_vertex.get(i as usize).copied()).unwrap_or(x)
     };
     let f = |x: usize| -> usize { island.face_ids.get(x).map_or(x, |&g| g as usize) };
-    use MeshError::*;
-    match e {
-        RepeatedVertexInFace { face, vertex, corners } => {
-            RepeatedVertexInFace { face: f(face), vertex: v(vertex), corners: corners.map(v) }
-        }
-        DuplicateFace { first, second, vertices } => DuplicateFace { first: f(first), second: f(second), vertices: vertices.map(v) },
-        NonManifoldEdge { a, b, face_count, faces } => {
-            NonManifoldEdge { a: v(a), b: v(b), face_count, faces: faces.into_iter().map(f).collect() }
-        }
-        InconsistentOrientation { a, b, first, second } => InconsistentOrientation { a: v(a), b: v(b), first: f(first), second: f(second) },
-        NonManifoldVertex { vertex, fans } => NonManifoldVertex { vertex: v(vertex), fans },
-        UnreferencedVertex { vertex } => UnreferencedVertex { vertex: v(vertex) },
-        NonOrientable { face } => NonOrientable { face: f(face) },
-        InvalidFixedVertex { vertex } => InvalidFixedVertex { vertex: v(vertex) },
-        NonFiniteResult { vertex } => NonFiniteResult { vertex: v(vertex) },
-        NoFlipFreeMap { face, reason } => NoFlipFreeMap { face: face.map(f), reason },
-        IndexOutOfRange { face, index, vertex_count } => IndexOutOfRange { face: f(face), index, vertex_count },
-        NonFiniteCoordinate { vertex, position } => NonFiniteCoordinate { vertex: v(vertex as u32) as usize, position },
-        SeamNotAnEdge { a, b } => SeamNotAnEdge { a: v(a), b: v(b) },
-        InvalidPin { index, vertex, uv, reason } => InvalidPin { index, vertex: v(vertex), uv, reason },
-        // Nothing in these names an element of the island.
-        e @ (Empty { .. }
-        | ClosedMesh { .. }
-        | MultipleComponents { .. }
-        | MultipleBoundaries { .. }
-        | NotADisk { .. }
-        | InvalidOption(_)
-        | ShapeMismatch(_)
-        | Factorization(_)
-        | ClosedIsland { .. }
-        | CutFailed { .. }) => e,
-    }
+    e.map_ids(v, f, |i| i)
 }

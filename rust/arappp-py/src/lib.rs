@@ -259,10 +259,14 @@ fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, Py
             Some(e) => {
                 i.set_item("error", e.to_string())?;
                 i.set_item("error_kind", e.kind())?;
+                i.set_item("error_face", e.face())?;
+                i.set_item("error_vertex", e.vertex())?;
             }
             None => {
                 i.set_item("error", py.None())?;
                 i.set_item("error_kind", py.None())?;
+                i.set_item("error_face", py.None())?;
+                i.set_item("error_vertex", py.None())?;
             }
         }
         i.set_item("history", history_list(py, &island.history)?)?;
@@ -332,6 +336,38 @@ fn pins_vec(ids: &[i64], uv: &[[f64; 2]]) -> Result<Vec<core::Pin>, Failure> {
         .collect()
 }
 
+/// The caller's names for the input's elements, for the errors it gets back:
+/// `vertex[v]` and `face[f]` for input vertex `v` and face `f` (a mesh's own
+/// vertex and polygon ids when the input is its triangles), `island[f]` for
+/// the caller's island of face `f`. An id past the end of its table, or a
+/// table not given, stays as the core gave it.
+struct Relabel<'a> {
+    vertex: Option<&'a [u32]>,
+    face: Option<&'a [u32]>,
+    island: Option<&'a [u32]>,
+}
+
+impl Relabel<'_> {
+    /// `e` with the caller's ids; `first_face` is the first input face of the
+    /// island `e` belongs to, which names the island.
+    fn error(&self, e: core::MeshError, first_face: Option<u32>) -> core::MeshError {
+        let look = |table: Option<&[u32]>, x: usize| table.and_then(|t| t.get(x)).copied();
+        let caller_island = first_face.and_then(|f| look(self.island, f as usize));
+        e.map_ids(
+            |v| look(self.vertex, v as usize).unwrap_or(v),
+            |f| look(self.face, f).map_or(f, |g| g as usize),
+            |i| caller_island.map_or(i, |g| g as usize),
+        )
+    }
+}
+
+fn id_slice<'a>(array: &'a Option<PyReadonlyArray1<'_, u32>>, name: &str) -> PyResult<Option<&'a [u32]>> {
+    match array {
+        None => Ok(None),
+        Some(a) => a.as_slice().map(Some).map_err(|e| input_error(a.py(), format!("{name}: {e} (pass a C-contiguous array)"))),
+    }
+}
+
 /// Native entry point behind `arappp.unwrap`. See the Python docstring.
 /// With `auto_seams`, the unwrap is Auto Seams' (one island per chart, the
 /// automatic cut implied) and the dict also holds the chart of every face and
@@ -340,7 +376,7 @@ fn pins_vec(ids: &[i64], uv: &[[f64; 2]]) -> Result<Vec<core::Pin>, Failure> {
 #[pyo3(signature = (vertices, faces, seams, pin_ids, pin_uv, *, weights, fitting, global_system, initial_map, holes,
                     max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, auto_cut, no_flip,
                     auto_seams=false, chart_l2=core::DEFAULT_L2_BOUND, chart_area=Some(core::DEFAULT_AREA_BOUND),
-                    face_groups=None))]
+                    face_groups=None, vertex_ids=None, face_ids=None, face_island=None))]
 #[allow(clippy::too_many_arguments)]
 fn unwrap<'py>(
     py: Python<'py>,
@@ -365,6 +401,9 @@ fn unwrap<'py>(
     chart_l2: f64,
     chart_area: Option<f64>,
     face_groups: Option<PyReadonlyArray1<'py, u32>>,
+    vertex_ids: Option<PyReadonlyArray1<'py, u32>>,
+    face_ids: Option<PyReadonlyArray1<'py, u32>>,
+    face_island: Option<PyReadonlyArray1<'py, u32>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = options(
         weights,
@@ -391,25 +430,37 @@ fn unwrap<'py>(
     let seams = seams.rows::<2>("seams")?;
     let pin_ids = pin_ids.as_slice().map_err(|e| input_error(py, format!("pin ids: {e}")))?;
     let pin_uv: &[[f64; 2]] = rows(&pin_uv, "pin uv")?;
+    let ids = Relabel {
+        vertex: id_slice(&vertex_ids, "vertex_ids")?,
+        face: id_slice(&face_ids, "face_ids")?,
+        island: id_slice(&face_island, "face_island")?,
+    };
     // The slices point into numpy buffers that stay alive (and borrowed
     // read-only as far as rust-numpy is concerned) until this function
     // returns. Python code in another thread could still write to them while
     // the GIL is released; like numpy's own GIL-free loops, that is the
     // caller's contract not to do.
-    let (result, charts) = detached(py, || {
+    let (mut result, charts) = detached(py, || {
         let v = positions.len();
         let faces = faces_u32(&faces, v)?;
         let seams = seams
             .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
         let pins = pins_vec(pin_ids, pin_uv)?;
-        if auto_seams {
-            let c = core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups)?;
-            let rest = (c.face_chart, c.seams, c.seam_length, c.failed);
-            Ok((c.unwrap, Some(rest)))
+        let run = if auto_seams {
+            core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups).map(|c| {
+                let rest = (c.face_chart, c.seams, c.seam_length, c.failed);
+                (c.unwrap, Some(rest))
+            })
         } else {
-            Ok((core::unwrap(positions, &faces, &seams, &pins, &opts)?, None))
-        }
+            core::unwrap(positions, &faces, &seams, &pins, &opts).map(|u| (u, None))
+        };
+        run.map_err(|e| Failure::Core(ids.error(e, None)))
     })?;
+    for report in result.islands.iter_mut() {
+        if let Some(e) = report.error.take() {
+            report.error = Some(ids.error(e, report.faces.first().copied()));
+        }
+    }
     let d = unwrap_dict(py, &result)?;
     if let Some((face_chart, added, seam_length, over_bound)) = charts {
         d.set_item("face_chart", PyArray1::from_vec(py, face_chart))?;
@@ -446,6 +497,8 @@ fn disk_dict<'py>(
     island.set_item("metrics", metrics_dict(py, metrics)?)?;
     island.set_item("error", py.None())?;
     island.set_item("error_kind", py.None())?;
+    island.set_item("error_face", py.None())?;
+    island.set_item("error_vertex", py.None())?;
     island.set_item("history", history_list(py, history)?)?;
     island.set_item("timings", timings_dict(py, timings)?)?;
     island.set_item("genus", 0)?;

@@ -1,17 +1,16 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Island gathering, triangulation and the call into ``arappp`` for one edit-mode mesh.
+"""Blender mesh I/O for the unwrap: one edit-mode mesh read into arrays, its islands, and the UVs
+written back.
 
 Kept free of operator/UI code so the batch script and the tests exercise exactly what the
-operator runs.
+operator runs; ``unwrap.py`` turns these arrays into the one core call per mesh.
 
 The mesh is read once, in bulk, into numpy arrays (``read_mesh``); islands (``arappp.face_islands``),
-their solver input, their UVs and the report are computed on those arrays. Only the write-back, the
-UV selection before packing and hiding failed islands touch BMesh elements one by one, because
-BMesh offers no bulk setter and Edit Mode's undo records the BMesh, not the Mesh. BMesh also
-triangulates meshes with n-gons (``mesh_triangles``); triangles and quads come with the bulk read.
+their UVs and the report are computed on those arrays. Only the write-back, the UV selection before
+packing and hiding failed islands touch BMesh elements one by one, because BMesh offers no bulk
+setter and Edit Mode's undo records the BMesh, not the Mesh. BMesh also triangulates meshes with
+n-gons (``mesh_triangles``); triangles and quads come with the bulk read.
 """
-
-import re
 
 import numpy as np
 
@@ -89,13 +88,6 @@ class MeshData:
             # int32, as Blender's own indices: half the memory traffic of int64 on large meshes.
             a = self._scratch[kind] = np.full(n, -1, dtype=np.int32)
         return a
-
-
-def _get(obj, key, default=None):
-    """Read a field of an island record, whether the binding gives dicts or objects."""
-    if isinstance(obj, dict):
-        return obj.get(key, default)
-    return getattr(obj, key, default)
 
 
 def _attribute(me, names, domain, data_type, count):
@@ -432,181 +424,6 @@ def _first_uses(keys, scratch):
     first = pos[scratch[keys] == pos]
     scratch[keys] = -1
     return first
-
-
-def island_arrays(island, mesh):
-    """Re-indexed vertices, triangles, interior seam edges and pins of one island.
-
-    Returns (V, tris, tri_corners, S, pins, verts): ``tri_corners`` are the mesh corners of each
-    triangle, ``verts`` the Blender index of each re-indexed vertex, so solver messages can be
-    mapped back. Vertices are numbered in order of first use by the triangles of the island's
-    faces, in island order, and seams in order of first use by their corners.
-    """
-    faces = island.faces
-    if mesh.n_corners == 3 * mesh.n_faces:
-        # All triangles: face f is triangle f, and owns corners 3f, 3f + 1, 3f + 2.
-        tri_corners = mesh.tri_corners[faces]
-        corners = (3 * faces[:, None] + np.arange(3)).ravel()
-    else:
-        tri_ids = _ranges(mesh.tri_start[faces], mesh.tri_start[faces + 1] - mesh.tri_start[faces])
-        tri_corners = mesh.tri_corners[tri_ids]
-        corners = _ranges(mesh.face_start[faces], mesh.face_len[faces])
-    tv = mesh.corner_vert[tri_corners].ravel()
-    vert_index = mesh.scratch("vert")
-    verts = tv[_first_uses(tv, vert_index)]
-    V = mesh.co[verts].astype(np.float64).reshape(-1, 3)
-
-    vert_index[verts] = np.arange(len(verts), dtype=vert_index.dtype)
-    try:
-        # Non-negative int32 viewed as uint32, which arappp reads in place.
-        tris = vert_index[tv].view(np.uint32).reshape(-1, 3)
-        ce = mesh.corner_edge[corners]
-        edge_index = mesh.scratch("edge")
-        edges = ce[_first_uses(ce, edge_index)]
-        edge_index[edges] = np.arange(len(edges), dtype=edge_index.dtype)
-        n_in = np.bincount(edge_index[ce], minlength=len(edges))
-        edge_index[edges] = -1
-        # An interior seam (a slit) or a non-manifold edge: the core must cut along it.
-        cut = edges[(n_in >= 2) & (mesh.seam[edges] | (n_in > 2))]
-        S = None
-        if len(cut):
-            S = vert_index[mesh.edge_verts[cut]].reshape(-1, 2)
-            if (S < 0).any():
-                raise KeyError("seam vertex outside the island's triangles")
-        pins = {}
-        if mesh.pin is not None:
-            pc = corners[mesh.pin[corners]]
-            puv = mesh.pin_uv[pc]
-            keep = np.isfinite(puv).all(axis=1)
-            pc, puv = pc[keep], puv[keep]
-            if len(pc):
-                vid = vert_index[mesh.corner_vert[pc]]
-                if (vid < 0).any():
-                    raise KeyError("pinned vertex outside the island's triangles")
-                # The first finite pinned corner of each vertex, in island order, gives its pin.
-                _u, pfirst = np.unique(vid, return_index=True)
-                for k in np.sort(pfirst).tolist():
-                    pins[int(vid[k])] = (float(puv[k, 0]), float(puv[k, 1]))
-    finally:
-        vert_index[verts] = -1
-    return V, tris, tri_corners, S, pins, verts
-
-
-def _signed_areas(uv):
-    """Twice the signed area of each UV triangle, uv: (T, 3, 2)."""
-    a = uv[:, 1] - uv[:, 0]
-    b = uv[:, 2] - uv[:, 0]
-    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-
-
-def _clean_error(msg):
-    # The core numbers islands within its own call; here every call is one island, so the number
-    # would only confuse. "island 0 is not a disk (...)" -> "not a disk (...)".
-    return re.sub(r"^island \d+ (is )?", "", str(msg)) or "unknown error"
-
-
-_VERTEX_REFS = re.compile(r"\b(vertex |vertices \[|edge \(|seam \(|twice: \[)(\d+(?:, \d+)*)")
-_FACE_REFS = re.compile(r"\b(face |faces |e\.g\. \[)(\d+(?:(?:, | and )\d+)*)")
-
-
-def _to_blender_indices(msg, verts, tri_faces):
-    """Rewrite the solver's island-local vertex and triangle numbers as Blender's indices.
-
-    The core numbers the arrays it was given (this island's vertices, its triangulation); a user can
-    only look up Blender's vertex and face indices, so "vertex 20" must become the BMVert's index.
-    ``verts`` and ``tri_faces`` give the Blender vertex of each island vertex and the Blender face
-    of each island triangle.
-    """
-    def renumber(table):
-        def sub(m):
-            def one(n):
-                k = int(n.group())
-                return str(int(table[k])) if 0 <= k < len(table) else n.group()
-            return m.group(1) + re.sub(r"\d+", one, m.group(2))
-        return sub
-    msg = _VERTEX_REFS.sub(renumber(verts), msg)
-    return _FACE_REFS.sub(renumber(tri_faces), msg)
-
-
-def unwrap_island(arappp, island, mesh, options):
-    """Solve one island. On success fills ``island.corners``/``island.uv``; on failure sets ``island.error``.
-
-    Never raises for a bad island: the caller must be able to keep old UVs and go on. Reads the mesh
-    only; nothing is written here, so an exception escaping from it leaves every UV as it was.
-    ``mesh_triangles`` must have run on ``mesh``.
-    """
-    V, T, tri_corners, S, pins, verts = island_arrays(island, mesh)
-    island.tri_count = len(T)
-    island.has_pins = bool(pins)
-    if len(T) == 0:
-        island.error = "no triangles"
-        return
-
-    def blender_indices(msg):
-        return _to_blender_indices(msg, verts, mesh.face_of_corner[tri_corners[:, 0]])
-
-    extra = {}
-    if options.get("auto_seams"):
-        # Triangles of one polygon stay in one chart, or its corners would take UVs from two charts.
-        extra["face_groups"] = mesh.face_of_corner[tri_corners[:, 0]]
-    try:
-        result = arappp.unwrap(
-            V, T,
-            seams=S,
-            pins=pins or None,
-            on_island_error="keep",
-            **options,
-            **extra,
-        )
-    except (ValueError, RuntimeError, ArithmeticError, TypeError) as ex:
-        # MeshError is a ValueError; anything the solver rejects stays a per-island problem.
-        # RuntimeError is how the binding reports a panic in the core: a bug, not bad input.
-        island.internal_error = isinstance(ex, RuntimeError)
-        island.error = blender_indices(_clean_error(ex)) if str(ex) else type(ex).__name__
-        return
-
-    errors = [_get(isl, "error") for isl in (getattr(result, "islands", None) or [])]
-    errors = [e for e in errors if e]
-    if errors:
-        island.error = "; ".join(blender_indices(_clean_error(e)) for e in errors)
-        return
-    uv = np.asarray(result.uv, dtype=np.float64)
-    if uv.shape != (len(T), 3, 2):
-        island.error = "solver returned UVs of shape {} for {} triangles".format(uv.shape, len(T))
-        return
-    if not np.isfinite(uv).all():
-        island.error = "solver returned non-finite UVs"
-        return
-
-    if not pins:
-        # A global mirror is not a distortion: if the solver's frame is mirrored, flip it back
-        # rather than report every face as flipped.
-        if _signed_areas(uv).sum() < 0.0:
-            uv[:, :, 0] *= -1.0
-
-    # A corner shared by two triangles of a face takes the later triangle's UV, as a per-corner
-    # write in triangle order would. Only faces with more than three corners share corners: a
-    # triangulation has 3 (n - 2) >= n slots for an n-gon, equal only for triangles.
-    flat = tri_corners.ravel()
-    uv = uv.reshape(-1, 2)
-    if len(flat) != int(mesh.face_len[island.faces].sum()):
-        # First uses in the reversed list are the last uses; ascending, for a cache-friendly gather.
-        last = (len(flat) - 1 - _first_uses(flat[::-1], mesh.scratch("corner")))[::-1]
-        flat, uv = flat[last], uv[last]
-    island.corners = flat
-    island.uv = uv
-    island.lo, island.hi = _bounds(uv)
-    island.tri_corners = tri_corners
-    island.metrics = dict(getattr(result, "metrics", None) or {})
-    island.overlaps = sum(getattr(isl, "overlaps", 0) for isl in result.islands)
-    charts = getattr(result, "charts", None)
-    if charts is not None:
-        island.charts = len(result.islands)
-        island.chart_seams = [(int(a), int(b)) for a, b in verts[np.asarray(charts.seams, dtype=np.int64)].tolist()]
-    island.pin_flips = int(getattr(result, "pin_flips", 0) or 0)
-    tri_faces = mesh.face_of_corner[tri_corners[:, 0]]
-    island.duplicates = [sorted({int(tri_faces[t]) for t in group})
-                         for group in (getattr(result, "duplicate_faces", None) or [])]
 
 
 def mark_seams(bm, vertex_pairs):
