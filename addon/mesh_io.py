@@ -477,7 +477,9 @@ def write_uvs(islands, bm, uv_layer, mesh):
     Returns the (corners, 2) float32 UVs the mesh then holds at every corner of the islands'
     faces (other rows 0), or None when some of those corners kept an old UV this did not read.
     """
-    from itertools import compress
+    from collections import deque
+    from itertools import chain, compress, repeat
+    from operator import attrgetter, getitem
     uv = np.zeros((mesh.n_corners, 2), dtype=np.float64)
     have = np.zeros(mesh.n_corners, dtype=bool)
     face_mask = np.zeros(mesh.n_faces, dtype=bool)
@@ -491,12 +493,14 @@ def write_uvs(islands, bm, uv_layer, mesh):
         # Every corner of the written faces has a UV (a triangulation uses them all), so one walk
         # over the faces in BMesh order, their loops in order, meets the corners in ascending
         # order. The values come through memoryviews, which make each Python float as it is
-        # consumed: two lists of them cost a fifth of the whole write.
+        # consumed: two lists of them cost a fifth of the whole write. The walk is a chain of
+        # C iterators (loops, their UV layer item, setattr), no Python bytecode per corner: a
+        # third faster than a for loop.
         sel = uv if every_face else uv[corner_mask]
         values = zip(memoryview(np.ascontiguousarray(sel[:, 0])), memoryview(np.ascontiguousarray(sel[:, 1])))
-        for f in (bm.faces if every_face else compress(bm.faces, face_mask.tolist())):
-            for l in f.loops:
-                l[uv_layer].uv = next(values)
+        faces = bm.faces if every_face else compress(bm.faces, face_mask.tolist())
+        loops = chain.from_iterable(map(attrgetter("loops"), faces))
+        deque(map(setattr, map(getitem, loops, repeat(uv_layer)), repeat("uv"), values), maxlen=0)
         # What BMesh stores: each float64 rounded to float32, as numpy rounds.
         return uv.astype(np.float32)
     bm.faces.ensure_lookup_table()

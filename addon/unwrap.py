@@ -83,7 +83,7 @@ def core_input(mesh, islands):
         # All triangles: face f is triangle f, and owns corners 3f, 3f + 1, 3f + 2.
         tri_corners = mesh.tri_corners[faces]
         n_tris = n_faces
-        corners = (3 * faces[:, None] + np.arange(3)).ravel()
+        corners = tri_corners.ravel()
         corner_count = 3 * n_faces
     else:
         per_face = mesh.tri_start[faces + 1] - mesh.tri_start[faces]
@@ -95,7 +95,8 @@ def core_input(mesh, islands):
     c = CoreInput()
     c.tri_corners = tri_corners
     c.tri_start = np.concatenate(([0], np.cumsum(n_tris)))
-    c.tri_face = mesh.face_of_corner[tri_corners[:, 0]].astype(np.uint32)
+    # Blender's indices are non-negative int32: the same bits as uint32, which arappp reads in place.
+    c.tri_face = mesh.face_of_corner[tri_corners[:, 0]].view(np.uint32)
     tv = mesh.corner_vert[tri_corners].ravel()
     nv = np.int64(mesh.n_verts)
 
@@ -105,10 +106,10 @@ def core_input(mesh, islands):
         verts = tv[mesh_io._first_uses(tv, scratch)]
         scratch[verts] = np.arange(len(verts), dtype=scratch.dtype)
         try:
-            new = scratch[tv].astype(np.uint32)
+            new = scratch[tv].view(np.uint32)
         finally:
             scratch[verts] = -1
-        c.verts = verts.astype(np.uint32)
+        c.verts = verts.view(np.uint32)
         c.vert_start = np.array([0, len(verts)], dtype=np.int64)
         key_sorted = None
 
@@ -143,7 +144,8 @@ def core_input(mesh, islands):
     n_use = np.bincount(ce, minlength=mesh.n_edges)
     cand = (n_use >= 2) & (mesh.seam | (n_use > 2))
     pick = cand[ce]
-    corner_isl = np.repeat(np.arange(n_isl, dtype=np.int64), corner_count)
+    corner_isl = (np.zeros(len(corners), dtype=np.int64) if n_isl == 1
+                  else np.repeat(np.arange(n_isl, dtype=np.int64), corner_count))
     if pick.any():
         k2, cnt = np.unique(corner_isl[pick] * np.int64(mesh.n_edges) + ce[pick], return_counts=True)
         isl_of, edge = k2 // mesh.n_edges, k2 % mesh.n_edges
@@ -274,12 +276,13 @@ def _take(arappp, result, c, islands, lo, hi, mesh, options):
         if not np.isfinite(uv).all():
             isl.error = "solver returned non-finite UVs"
             continue
-        if not isl.has_pins:
+        flips = sum(int((r.metrics or {}).get("flipped", 1)) for r in reps)
+        if not isl.has_pins and flips:
             # A global mirror is not a distortion: if the solver's frame is mirrored, flip it back
             # rather than report every face as flipped. (The core returns each island in its own
-            # frame and does not do this itself.)
+            # frame and does not do this itself.) With no face flipped the sum is positive: no
+            # need to look.
             if _signed_areas(uv).sum() < 0.0:
-                uv = uv.copy()
                 uv[:, :, 0] *= -1.0
         # A corner shared by two triangles of a face takes the later triangle's UV, as a per-corner
         # write in triangle order would. Only faces with more than three corners share corners: a
@@ -290,9 +293,8 @@ def _take(arappp, result, c, islands, lo, hi, mesh, options):
             # First uses in the reversed list are the last uses; ascending, for a cache-friendly gather.
             last = (len(flat) - 1 - mesh_io._first_uses(flat[::-1], mesh.scratch("corner")))[::-1]
             flat, uv = flat[last], uv[last]
-        elif not uv.flags.owndata or uv.base is uv_all:
-            # The island's UVs are transformed in place: its own copy, not a view of the call's.
-            uv = uv.copy()
+        # Otherwise ``uv`` is a view of the call's UVs: islands own disjoint slices of them, so
+        # each can be transformed in place.
         isl.corners = flat
         isl.uv = uv
         isl.lo, isl.hi = mesh_io._bounds(uv)

@@ -8,7 +8,6 @@ of face ``f`` and no re-matching is needed (checked in :func:`read_loop_uvs`).
 """
 
 import math
-import sys
 import time
 from pathlib import Path
 

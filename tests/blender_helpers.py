@@ -53,12 +53,12 @@ def run_in_blender(code, tmp, timeout=240, env_extra=None):
 
 
 # The start of a subprocess body that drives the add-on's operator: bpy, the add-on from this
-# checkout (its module as ``ops_mod``, for ``last_summary``) and an empty scene.
+# checkout (``runs.last``: the summary of its last run) and an empty scene.
 OPERATOR_PRELUDE = """
 import bpy, bmesh, numpy as np, arappp
 from blender_helpers import *
 load_source_addon()
-import arap_pp_uv.operators as ops_mod
+runs = record_runs()
 for o in list(bpy.data.objects):
     bpy.data.objects.remove(o)
 """
@@ -230,3 +230,28 @@ def cube_with_uv_islands(name="UVCube", cuts=2):
     for e in me.edges:
         e.use_seam = False
     return ob, seams
+
+
+# ---- the add-on's run summaries ---------------------------------------------------------------
+
+class RunRecorder:
+    """Keeps the summary of the add-on's last run (``unwrap_objects``, what the operator's execute
+    calls) while tests drive the operator itself through ``bpy.ops``: ``last`` is that summary, or
+    None when the run was cancelled or none has run."""
+
+    def __init__(self, package):
+        import importlib
+        self.last = None
+        self._run = importlib.import_module(package + ".unwrap")
+        original = self._run.unwrap_objects
+
+        def recorded(*args, **kwargs):
+            self.last = None
+            summary = original(*args, **kwargs)
+            self.last = summary if "FINISHED" in summary["status"] else None
+            return summary
+        self._run.unwrap_objects = recorded
+
+
+def record_runs(package="arap_pp_uv"):
+    return RunRecorder(package)

@@ -42,9 +42,9 @@ try:
     plain = sorted(bpy.ops.uv.arappp_unwrap(auto_seams=False, auto_cut=False))
 except RuntimeError as ex:
     plain = "error"
-plain_failed = len(ops_mod.last_summary["failed"]) if ops_mod.last_summary else None
+plain_failed = len(runs.last["failed"]) if runs.last else None
 status = sorted(bpy.ops.uv.arappp_unwrap(auto_seams=True, pack_islands=True))
-summary = ops_mod.last_summary
+summary = runs.last
 bpy.ops.object.mode_set(mode='OBJECT')
 first = measured(ob)
 
@@ -82,7 +82,7 @@ bpy.ops.wm.obj_import(filepath={path!r})
 ob = bpy.context.selected_objects[0]
 enter_edit([ob])
 status = sorted(bpy.ops.uv.arappp_unwrap(auto_seams=True, pack_islands=True))
-summary = ops_mod.last_summary
+summary = runs.last
 bpy.ops.object.mode_set(mode='OBJECT')
 emit(dict(status=status, summary=summary, m=measured(ob)))
 """.format(path=str(SHARED_MESHES / "real" / "homer.obj")), tmp_path)

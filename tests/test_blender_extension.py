@@ -63,13 +63,14 @@ r = bpy.ops.extensions.package_install_files(filepath={zip!r}, repo='user_defaul
 addon_id = "bl_ext.user_default.arap_pp_uv"
 enabled = addon_id in bpy.context.preferences.addons
 mod = sys.modules.get(addon_id + ".operators")
+runs = record_runs(addon_id)
 import arappp
 prefs = bpy.context.preferences.addons[addon_id].preferences
 prefs.weights = 'cotan'          # a preference default the operator must pick up
 ob = suzanne_with_seams()
 enter_edit([ob])
 status = bpy.ops.uv.arappp_unwrap()
-summary_on = dict(mod.last_summary)
+summary_on = dict(runs.last)
 prefs.show_distortion_summary = False
 print("SECOND RUN")
 bpy.ops.uv.arappp_unwrap()
@@ -77,7 +78,7 @@ bpy.ops.object.mode_set(mode='OBJECT')
 flipped, finite = flipped_and_finite(ob)
 emit(dict(install=sorted(r), enabled=enabled, op_file=mod.__file__ if mod else None,
           arappp_file=arappp.__file__, iso=ISO, status=sorted(status), flipped=flipped, finite=finite,
-          summary=summary_on, weights_used=mod.last_summary["options"]["weights"] if mod else None,
+          summary=summary_on, weights_used=runs.last["options"]["weights"] if runs.last else None,
           has_prefs=hasattr(prefs, "show_distortion_summary")))
 """
 

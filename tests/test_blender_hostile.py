@@ -31,7 +31,7 @@ from blender_helpers import *
 import numpy as np
 import arappp
 load_source_addon()
-import arap_pp_uv.operators as ops_mod
+runs = record_runs()
 
 def object_mode():
     if bpy.context.object is not None and bpy.context.object.mode != 'OBJECT':
@@ -136,7 +136,7 @@ def run_case(objs, edit_hook=None, ensure_map=True, **op_kw):
         status = sorted(bpy.ops.uv.arappp_unwrap(**op_kw))
     except RuntimeError as ex:   # an ERROR report raises when called from a script
         status, error = None, str(ex)
-    summary = ops_mod.last_summary
+    summary = runs.last
     object_mode()
     after = snapshot()
     result = dict(status=status, error=error, summary=summary, objects={}, order=list(islands))
@@ -632,7 +632,7 @@ seconds = time.perf_counter() - t
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 object_mode()
 uv = uv_array(me, me.uv_layers.active)
-s = ops_mod.last_summary
+s = runs.last
 emit(dict(status=status, faces=len(me.polygons), seconds=seconds, solver_seconds=s["seconds"],
           peak_mib=peak / 1024, mesh_mib=rss_mesh / 1024, failed=s["failed"], flipped=s["flipped"],
           finite=bool(np.isfinite(uv).all()), lo=float(uv.min()), hi=float(uv.max()),

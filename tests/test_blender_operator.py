@@ -18,7 +18,7 @@ from blender_helpers import *
 import numpy as np
 import arappp
 load_source_addon()
-import arap_pp_uv.operators as ops_mod
+runs = record_runs()
 
 def seam_islands(ob):
     # Islands the seams define, computed from the mesh alone (independent of the add-on).
@@ -57,7 +57,7 @@ bpy.ops.object.mode_set(mode='OBJECT')
 flipped, finite = flipped_and_finite(ob)
 uvs = [c for f in face_uvs(ob).values() for uv in f for c in uv]
 emit(dict(status=sorted(status), flipped=flipped, finite=finite, expected=expected,
-          uv_islands=uv_island_count(ob), summary=ops_mod.last_summary,
+          uv_islands=uv_island_count(ob), summary=runs.last,
           lo=min(uvs), hi=max(uvs)))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
@@ -100,7 +100,7 @@ enter_edit([ob])
 status = bpy.ops.uv.arappp_unwrap()
 bpy.ops.object.mode_set(mode='OBJECT')
 flipped, finite = flipped_and_finite(ob)
-emit(dict(status=sorted(status), flipped=flipped, finite=finite, summary=ops_mod.last_summary,
+emit(dict(status=sorted(status), flipped=flipped, finite=finite, summary=runs.last,
           faces=len(ob.data.polygons), seams=sum(e.use_seam for e in ob.data.edges)))
 """.format(path=str(path), seam_path=str(seam_path) if seam_path else None), tmp_path)
     assert res["status"] == ["FINISHED"]
@@ -145,7 +145,7 @@ for p in me.polygons:
 moved = sum(1 for f in before if before[f] != after[f])
 flipped, finite = flipped_and_finite(ob)
 emit(dict(status=sorted(status), pin_err=pin_err, pins_flag=pins_flag, moved=moved, faces=len(me.polygons),
-          finite=finite, flipped=flipped, summary=ops_mod.last_summary))
+          finite=finite, flipped=flipped, summary=runs.last))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
     assert res["finite"]
@@ -205,7 +205,7 @@ bpy.ops.object.mode_set(mode='OBJECT')
 cube_after, grid_after = face_uvs(cube), face_uvs(grid)
 gu = [c for f in grid_after.values() for uv in f for c in uv]
 emit(dict(status=sorted(status), cube_same=cube_before == cube_after, grid_changed=grid_before != grid_after,
-          summary=ops_mod.last_summary, grid_finite=flipped_and_finite(grid)[1], glo=min(gu), ghi=max(gu)))
+          summary=runs.last, grid_finite=flipped_and_finite(grid)[1], glo=min(gu), ghi=max(gu)))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
     assert res["cube_same"], "a failed island must keep its old UVs exactly (also through packing)"
@@ -233,7 +233,7 @@ in_mode = sorted(o.name for o in bpy.context.objects_in_mode)
 unique = len(bpy.context.objects_in_mode_unique_data)
 status = bpy.ops.uv.arappp_unwrap()
 bpy.ops.object.mode_set(mode='OBJECT')
-emit(dict(status=sorted(status), in_mode=in_mode, unique=unique, shared=c.data == a.data, expected=expected, summary=ops_mod.last_summary,
+emit(dict(status=sorted(status), in_mode=in_mode, unique=unique, shared=c.data == a.data, expected=expected, summary=runs.last,
           a=flipped_and_finite(a), b=flipped_and_finite(b),
           faces=len(a.data.polygons) + len(b.data.polygons)))
 """, tmp_path)
@@ -294,7 +294,7 @@ for p in me.polygons:
 flipped, finite = flipped_and_finite(ob)
 emit(dict(status=sorted(status), sizes=[len(p.vertices) for p in me.polygons], finite=finite,
           flipped=flipped, angle_err=angle_err, spread=max(spreads), reflex=reflex,
-          summary=ops_mod.last_summary))
+          summary=runs.last))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
     assert sorted(res["sizes"]) == [4, 6, 6, 10]
@@ -328,7 +328,7 @@ bpy.ops.object.mode_set(mode='EDIT')
 status = bpy.ops.uv.arappp_unwrap()
 bpy.ops.object.mode_set(mode='OBJECT')
 after = face_uvs(ob)
-emit(dict(status=sorted(status), islands=ops_mod.last_summary["islands"],
+emit(dict(status=sorted(status), islands=runs.last["islands"],
           untouched=all(before[i] == after[i] for i in unselected), n_unselected=len(unselected)))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
@@ -466,7 +466,7 @@ status = bpy.ops.uv.arappp_unwrap()
 bpy.ops.object.mode_set(mode='OBJECT')
 flipped, finite = flipped_and_finite(ob)
 emit(dict(status=sorted(status), n=n, polys=len(ob.data.polygons), finite=finite, flipped=flipped,
-          summary=ops_mod.last_summary))
+          summary=runs.last))
 """, tmp_path)
     n = res["n"]
     assert res["polys"] == n + 2, "the test mesh must keep its duplicates"
@@ -510,7 +510,7 @@ for p in me.polygons:
         if vi in pinned_verts:
             u, v = me.uv_layers.active.data[li].uv
             pin_err = max(pin_err, abs(u - pinned_verts[vi][0]), abs(v - pinned_verts[vi][1]))
-emit(dict(status=sorted(status), pin_err=pin_err, summary=ops_mod.last_summary))
+emit(dict(status=sorted(status), pin_err=pin_err, summary=runs.last))
 """, tmp_path)
     assert res["status"] == ["FINISHED"]
     assert res["summary"]["failed"] == [], res["summary"]["failed"]

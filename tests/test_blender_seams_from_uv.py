@@ -25,7 +25,7 @@ try:
     plain = sorted(bpy.ops.uv.arappp_unwrap(seams_from_uv=False))
 except RuntimeError as ex:
     plain = str(ex)
-plain_failed = len(ops_mod.last_summary["failed"])
+plain_failed = len(runs.last["failed"])
 status = sorted(bpy.ops.uv.arappp_unwrap(seams_from_uv=True))
 bpy.ops.object.mode_set(mode='OBJECT')
 def on_cube_edge(v):
@@ -34,7 +34,7 @@ me = ob.data
 marked = {{e.index for e in me.edges if e.use_seam}}
 expected = {{e.index for e in me.edges if all(on_cube_edge(me.vertices[i]) for i in e.vertices)}}
 emit(dict(seams=seams, plain_failed=plain_failed, status=status, same=marked == expected, n=len(marked),
-          summary=ops_mod.last_summary, flipped=flipped_and_finite(ob)[0], uv_islands=uv_island_count(ob)))
+          summary=runs.last, flipped=flipped_and_finite(ob)[0], uv_islands=uv_island_count(ob)))
 """.format(sync=sync), tmp_path)
     assert res["seams"] == 36 and res["plain_failed"] == 1, "without the option the closed cube fails"
     assert res["status"] == ["FINISHED"]
@@ -56,7 +56,7 @@ except RuntimeError as ex:
     error = str(ex)
 bpy.ops.object.mode_set(mode='OBJECT')
 emit(dict(error=error, uv_maps=len(ob.data.uv_layers), seams=sum(e.use_seam for e in ob.data.edges),
-          summary=ops_mod.last_summary))
+          summary=runs.last))
 """, tmp_path)
     assert res["error"] and 'no UV map to take seams from on "Cube"' in res["error"], res
     assert "nothing was changed" in res["error"]
@@ -73,6 +73,6 @@ enter_edit([a, b])
 status = sorted(bpy.ops.uv.arappp_unwrap(seams_from_uv=True))
 bpy.ops.object.mode_set(mode='OBJECT')
 emit(dict(status=status, seams=[sum(e.use_seam for e in o.data.edges) for o in (a, b)],
-          islands=ops_mod.last_summary["islands"], failed=ops_mod.last_summary["failed"]))
+          islands=runs.last["islands"], failed=runs.last["failed"]))
 """, tmp_path)
     assert res == dict(status=["FINISHED"], seams=[36, 36], islands=12, failed=[])

@@ -1,6 +1,6 @@
 """The add-on's bulk (numpy) mesh reading against the element-by-element BMesh reference.
 
-``unwrap_core.read_mesh`` reads an edit mesh through ``update_from_editmode`` + ``to_mesh`` and
+``mesh_io.read_mesh`` reads an edit mesh through ``update_from_editmode`` + ``to_mesh`` and
 foreach_get; ``read_mesh_bmesh`` reads the same fields from BMesh elements. They must agree on a
 mesh edited in Edit Mode (elements deleted and added, hidden, deselected, seams, pins, a non-basis
 shape key active, modifiers), and the operator must leave bpy.data as it found it.
@@ -20,7 +20,8 @@ import bpy, bmesh
 import numpy as np
 from blender_helpers import *
 load_source_addon()
-import arap_pp_uv.unwrap_core as core
+import arap_pp_uv.mesh_io as core
+import arap_pp_uv.unwrap as run
 
 bpy.ops.mesh.primitive_grid_add(x_subdivisions=7, y_subdivisions=7)
 ob = bpy.context.object
@@ -107,7 +108,8 @@ import numpy as np
 import arappp
 from blender_helpers import *
 load_source_addon()
-import arap_pp_uv.unwrap_core as core
+import arap_pp_uv.mesh_io as core
+import arap_pp_uv.unwrap as run
 
 rng = np.random.default_rng(5)
 n = 14
@@ -150,8 +152,7 @@ for name, faces in (("quads", quads), ("triangles", all_tris),
 
     islands = core.collect_islands(bulk, ob.name)
     uv_layer = bm.loops.layers.uv.active
-    for isl in islands:
-        core.unwrap_island(arappp, isl, bulk, dict(max_iterations=2))
+    run.solve_mesh(arappp, bulk, islands, dict(max_iterations=2))
     ok = [isl for isl in islands if isl.error is None]
     for isl in ok:
         isl.uv += rng.uniform(-1e-3, 1e-3, isl.uv.shape)  # not float32-exact values
