@@ -341,3 +341,44 @@ class TestTypedFields:
     def test_input_the_core_never_sees_names_no_element(self):
         err = raises_mesh_error(arappp.unwrap, np.zeros((3, 2)), [[0, 1, 2]], pattern="shape", kind="InvalidInput")
         assert (err.face, err.vertex) == (None, None)
+
+
+class TestCallerIds:
+    """``vertex_ids``, ``face_ids`` and ``face_island`` rename what an island's error names, in its
+    typed fields and in its text (how the Blender add-on gets Blender's indices back)."""
+
+    def test_a_failed_island_names_the_callers_vertex_face_and_island(self):
+        v, f = small()
+        v = v.copy()
+        v[5, 1] = np.nan  # the faces around vertex 5 fail together
+        vertex_ids = np.arange(len(v)) + 100
+        face_ids = np.arange(len(f)) + 1000
+        result = arappp.unwrap(v, f, on_island_error="keep", vertex_ids=vertex_ids, face_ids=face_ids,
+                               face_island=np.full(len(f), 7))
+        failed = result.failed_islands
+        assert len(failed) == 1
+        island = failed[0]
+        assert island.error_kind == "NonFiniteCoordinate"
+        assert island.error_vertex == 105 and island.error_face is None
+        assert "vertex 105 has a non-finite coordinate" in island.error
+
+    def test_a_closed_island_is_named_by_the_callers_island_number(self):
+        from conftest import sphere
+
+        v, f = sphere(2)
+        plain = arappp.unwrap(v, f, on_island_error="keep").islands[0]
+        named = arappp.unwrap(v, f, on_island_error="keep", face_island=np.full(len(f), 4)).islands[0]
+        assert plain.error.startswith("island 0 is not a disk")
+        assert named.error.startswith("island 4 is not a disk")
+
+    def test_a_repeated_vertex_names_the_callers_face_and_vertex(self):
+        v, f = small()
+        f = f.copy()
+        f[3] = [f[3][0], f[3][0], f[3][2]]
+        err = raises_mesh_error(arappp.unwrap, v, f, pattern="face 1003 uses vertex", kind="RepeatedVertexInFace",
+                                vertex_ids=np.arange(len(v)) + 100, face_ids=np.arange(len(f)) + 1000)
+        assert (err.face, err.vertex) == (1003, f[3][0] + 100)
+
+    def test_ids_are_checked(self):
+        v, f = small()
+        raises_mesh_error(arappp.unwrap, v, f, pattern="vertex_ids", kind="InvalidInput", vertex_ids=[-1])

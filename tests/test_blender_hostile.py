@@ -516,12 +516,13 @@ emit(res)
     assert all(s == ["old"] for s in (states(res, n) for n in res["objects"]))
 
 
-# How the patched arappp.unwrap fails on its third call (of four islands over three objects).
+# How the patched arappp.unwrap fails whenever its input holds island 2 of object B (the whole-mesh
+# call of B, then the retry of that island alone), over three objects with four islands.
 FAILURES = {
     # A solver rejection: that island keeps its UVs, the others are written (per-island contract).
     "mesh_error": "raise arappp.MeshError('simulated rejection')",
     # A real Rust panic through the binding's catch_unwind: per island too, but reported as an error.
-    "panic": "arappp._arappp._panic_for_test('simulated panic in island 3')",
+    "panic": "arappp._arappp._panic_for_test('simulated panic in island 2')",
     # Anything else (here: out of memory): the whole operation is cancelled, nothing written.
     "memory_error": "raise MemoryError('simulated out of memory')",
     "unexpected": "raise KeyError('simulated add-on bug')",
@@ -534,8 +535,11 @@ def test_failure_in_island_k(tmp_path, kind):
 real_unwrap = arappp.unwrap
 calls = []
 def flaky_unwrap(*args, **kw):
-    calls.append(len(args[1]))
-    if len(calls) == 3:
+    # face_island numbers each triangle's island within its object, as the add-on counts them. B is
+    # the only mesh with two islands: a call holding island 2 is B's (whole, or that island alone).
+    islands = sorted(set(kw["face_island"].tolist()))
+    calls.append((len(args[1]), islands))
+    if 2 in islands:
         """ + FAILURES[kind] + """
     return real_unwrap(*args, **kw)
 arappp.unwrap = flaky_unwrap
@@ -561,7 +565,7 @@ bpy.ops.object.mode_set(mode='OBJECT')
 # No packing here: the packer would drag a corner left behind by a half-written island into the
 # tile along with the rest, hiding exactly what this test looks for.
 res = run_case([a, b, c], ensure_map=False, pack_islands=False)
-res["calls"] = len(calls)
+res["calls"] = calls
 # The operator is usable again afterwards.
 arappp.unwrap = real_unwrap
 object_mode()
@@ -572,28 +576,30 @@ emit(res)
     assert res["again"] == ["FINISHED"]
     assert sorted(res["order"]) == ["A", "B", "C"]
     assert [len(res["objects"][n]["islands"]) for n in "ABC"] == [1, 2, 1]
-    # Islands in the order the operator solves them (objects as Blender lists them in edit mode).
-    sequence = [(n, k) for n in res["order"] for k in range(len(res["objects"][n]["islands"]))]
-    bad_ob, bad_k = sequence[2]
-    tag = 'island {} ('.format(bad_k + 1)
+    island_sets = [k for _n, k in res["calls"]]
+    tag = 'island 2 ('
     if kind in ("mesh_error", "panic"):
         check_contract(res, out)
-        assert res["calls"] == 4, "the islands after the failed one are still solved"
-        for n, k in sequence:
-            assert states(res, n)[k] == ("old" if (n, k) == (bad_ob, bad_k) else "new"), (n, k, res["objects"])
+        # One call per mesh; B's, refused, is retried island by island, so only island 2 fails.
+        assert len(res["calls"]) == 5 and island_sets.count([1, 2]) == 1, res["calls"]
+        assert island_sets.count([1]) == 3 and island_sets.count([2]) == 1, res["calls"]
+        for n in "ABC":
+            want = ["new", "old"] if n == "B" else ["new"]
+            assert states(res, n) == want, (n, res["objects"])
         if kind == "panic":
             assert res["status"] is None and "panicked" in res["error"], res
             assert "solver error, kept old UVs of " + tag in res["error"]
-            assert '"{}"'.format(bad_ob) in res["error"]
+            assert '"B"' in res["error"]
         else:
             assert res["status"] == ["FINISHED"] and "simulated rejection" in out
     else:
         assert res["status"] is None and "no UVs were changed" in res["error"], res
-        assert tag in res["error"] and '"{}"'.format(bad_ob) in res["error"], res["error"]
-        assert res["calls"] == 3, "the operation stops at the failure"
+        assert '"B"' in res["error"], res["error"]
+        # The operation stops at B's call: the meshes before it were solved, none after.
+        assert len(res["calls"]) == res["order"].index("B") + 1, "the operation stops at the failure"
         assert res["diff"] == [], res["diff"]
-        for n, k in sequence:
-            assert states(res, n)[k] == "old", (n, k)
+        for n in "ABC":
+            assert all(s == "old" for s in states(res, n)), n
         assert res["objects"]["C"]["layers_after"] == [], "a cancelled run must not add a UV map"
 
 

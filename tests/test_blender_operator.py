@@ -520,3 +520,52 @@ emit(dict(status=sorted(status), pin_err=pin_err, summary=runs.last))
     warnings = [l for l in out.splitlines() if l.startswith("Warning:") and "Mirrored" in l]
     assert len(warnings) == 1, out[-3000:]
     assert "force {} flipped triangles".format(res["summary"]["pin_flips"]) in warnings[0]
+
+
+def test_one_core_call_per_mesh(tmp_path):
+    """Every island of a mesh goes to the core in one ``arappp.unwrap`` call; a failed island costs
+    only itself there too, and its warning names it by the add-on's island number and Blender's faces."""
+    res, out = run_in_blender(PRELUDE + """
+calls = []
+plain_unwrap = arappp.unwrap
+def counted(vertices, faces, **kw):
+    calls.append(len(faces))
+    return plain_unwrap(vertices, faces, **kw)
+arappp.unwrap = counted
+
+# Mesh 1: a grid cut by two seam columns into three islands, plus a closed cube (no seams, no
+# Auto-Cut: it fails). Mesh 2: another grid, whole.
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=9, y_subdivisions=5)
+grid = bpy.context.object
+columns = sorted({round(v.co.x, 5) for v in grid.data.vertices})
+cuts = {columns[3], columns[6]}
+for e in grid.data.edges:
+    xs = [round(grid.data.vertices[v].co.x, 5) for v in e.vertices]
+    e.use_seam = xs[0] == xs[1] and xs[0] in cuts
+bpy.ops.mesh.primitive_cube_add(location=(4, 0, 0))
+cube = bpy.context.object
+bpy.ops.object.select_all(action='DESELECT')
+grid.select_set(True); cube.select_set(True)
+bpy.context.view_layer.objects.active = grid
+bpy.ops.object.join()
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=4, y_subdivisions=4, location=(0, 4, 0))
+other = bpy.context.object
+enter_edit([grid, other])
+try:
+    status = sorted(bpy.ops.uv.arappp_unwrap())
+except RuntimeError as ex:
+    status = str(ex)
+bpy.ops.object.mode_set(mode='OBJECT')
+cube_faces = sorted(p.index for p in grid.data.polygons if p.center.x > 2.5)
+emit(dict(status=status, calls=calls, summary=runs.last, cube_first=cube_faces[0], n_cube=len(cube_faces)))
+""", tmp_path)
+    assert res["status"] == ["FINISHED"], res["status"]
+    s = res["summary"]
+    # 3 grid islands + the cube in one call, the second grid in another.
+    assert len(res["calls"]) == 2, res["calls"]
+    assert s["islands"] == 4 and len(s["failed"]) == 1, s
+    obj, n_faces, error = s["failed"][0]
+    assert n_faces == res["n_cube"] == 6
+    assert "island 4 is not a disk" in error, error
+    warning = [l for l in out.splitlines() if l.startswith("Warning:") and "kept old UVs" in l]
+    assert len(warning) == 1 and "island 4 (6 faces, e.g. face {})".format(res["cube_first"]) in warning[0], warning

@@ -24,6 +24,7 @@ a progress bar) keep running.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 from collections.abc import Mapping
 from typing import Any, Literal, TypedDict
 
@@ -405,13 +406,7 @@ def _id_table(x: Any, name: str) -> np.ndarray | None:
 def unwrap_defaults() -> dict[str, Any]:
     """The keyword defaults of :func:`unwrap`, by name: the one place callers (the Blender add-on,
     the batch script) take their defaults from."""
-    import inspect
-
-    return {
-        name: p.default
-        for name, p in inspect.signature(unwrap).parameters.items()
-        if p.kind is inspect.Parameter.KEYWORD_ONLY
-    }
+    return dict(_UNWRAP_DEFAULTS)
 
 
 def _check_island_errors(result: Unwrap, on_island_error: str) -> Unwrap:
@@ -604,6 +599,14 @@ def unwrap(
         over_bound=int(native["charts_over_bound"]),
     )
     return _check_island_errors(dataclasses.replace(_result(native, f), charts=charts), on_island_error)
+
+
+# Read from the signature once, so a caller that wraps ``unwrap`` (a test counting calls) does not change them.
+_UNWRAP_DEFAULTS = {
+    name: p.default
+    for name, p in inspect.signature(unwrap).parameters.items()
+    if p.kind is inspect.Parameter.KEYWORD_ONLY
+}
 
 
 def lscm(
