@@ -177,10 +177,16 @@ impl MeshError {
         let f = &face;
         use MeshError::*;
         match self {
-            RepeatedVertexInFace { face, vertex, corners } => RepeatedVertexInFace { face: f(face), vertex: v(vertex), corners: corners.map(v) },
+            RepeatedVertexInFace { face, vertex, corners } => {
+                RepeatedVertexInFace { face: f(face), vertex: v(vertex), corners: corners.map(v) }
+            }
             DuplicateFace { first, second, vertices } => DuplicateFace { first: f(first), second: f(second), vertices: vertices.map(v) },
-            NonManifoldEdge { a, b, face_count, faces } => NonManifoldEdge { a: v(a), b: v(b), face_count, faces: faces.into_iter().map(f).collect() },
-            InconsistentOrientation { a, b, first, second } => InconsistentOrientation { a: v(a), b: v(b), first: f(first), second: f(second) },
+            NonManifoldEdge { a, b, face_count, faces } => {
+                NonManifoldEdge { a: v(a), b: v(b), face_count, faces: faces.into_iter().map(f).collect() }
+            }
+            InconsistentOrientation { a, b, first, second } => {
+                InconsistentOrientation { a: v(a), b: v(b), first: f(first), second: f(second) }
+            }
             NonManifoldVertex { vertex, fans } => NonManifoldVertex { vertex: v(vertex), fans },
             UnreferencedVertex { vertex } => UnreferencedVertex { vertex: v(vertex) },
             NonOrientable { face } => NonOrientable { face: f(face) },
