@@ -37,50 +37,55 @@ OPTION_NAMES = unwrap.CORE_OPTIONS + ("pack_islands", "margin", "pack_shape", "c
 DEFAULTS = unwrap.default_settings()
 
 
+def _default(name):
+    # Without arappp (a broken install) there are no solver defaults; the operator then only
+    # reports that arappp is missing, so Blender's own property defaults do.
+    return dict(default=DEFAULTS[name]) if name in DEFAULTS else {}
+
+
 def _option_props():
-    d = DEFAULTS.get
     return dict(
-        weights=EnumProperty(name="Weights", items=WEIGHT_ITEMS, default=d("weights", 'mean_value'),
+        weights=EnumProperty(name="Weights", items=WEIGHT_ITEMS, **_default("weights"),
                              description="Convex-combination weights of the global phase"),
-        fitting=EnumProperty(name="Fitting", items=FITTING_ITEMS, default=d("fitting", 'isometric'),
+        fitting=EnumProperty(name="Fitting", items=FITTING_ITEMS, **_default("fitting"),
                              description="Family of the per-triangle fitting matrix"),
-        initial_map=EnumProperty(name="Start", items=START_ITEMS, default=d("initial_map", 'auto'),
+        initial_map=EnumProperty(name="Start", items=START_ITEMS, **_default("initial_map"),
                                  description="Initial map the local/global iterations start from"),
-        iterations=IntProperty(name="Iterations", default=d("iterations", 5), min=1, soft_max=50, max=1000,
+        iterations=IntProperty(name="Iterations", **_default("iterations"), min=1, soft_max=50, max=1000,
                                description="Maximum local/global iterations"),
-        tolerance=FloatProperty(name="Tolerance", default=d("tolerance", 1e-3), min=0.0, soft_max=0.1, precision=4,
+        tolerance=FloatProperty(name="Tolerance", **_default("tolerance"), min=0.0, soft_max=0.1, precision=4,
                                 description="Stop when angle and area distortion change less than this"),
-        use_stretch=BoolProperty(name="Stretch Operator", default=d("use_stretch", False),
+        use_stretch=BoolProperty(name="Stretch Operator", **_default("use_stretch"),
                                  description="Weigh vertices by their local stretch (reduces area distortion)"),
-        stretch_theta=FloatProperty(name="Stretch θ", default=d("stretch_theta", 1.0), soft_min=-4.0, soft_max=4.0,
+        stretch_theta=FloatProperty(name="Stretch θ", **_default("stretch_theta"), soft_min=-4.0, soft_max=4.0,
                                     description="Exponent of the stretch operator"),
-        holes=EnumProperty(name="Holes", items=HOLE_ITEMS, default=d("holes", 'virtual_nodes'),
+        holes=EnumProperty(name="Holes", items=HOLE_ITEMS, **_default("holes"),
                            description="How islands with several boundary loops are flattened"),
-        auto_cut=BoolProperty(name="Auto-Cut", default=d("auto_cut", False),
+        auto_cut=BoolProperty(name="Auto-Cut", **_default("auto_cut"),
                               description="Cut closed islands open instead of skipping them"),
         auto_seams=BoolProperty(
-            name="Auto Seams", default=d("auto_seams", False),
+            name="Auto Seams", **_default("auto_seams"),
             description="Cut closed islands, and islands that would stretch too much, into charts that each stay "
                         "within the bounds, flip-free and overlap-free; the cuts are marked as seams"),
         chart_l2_bound=FloatProperty(
-            name="Max Stretch", default=d("chart_l2_bound", 1.1), min=1.0, soft_max=2.0, precision=3,
+            name="Max Stretch", **_default("chart_l2_bound"), min=1.0, soft_max=2.0, precision=3,
             description="Auto Seams: largest L2 stretch of a chart (1 is no stretch)"),
         chart_area_bound=FloatProperty(
-            name="Max Area Distortion", default=d("chart_area_bound", 0.05), min=0.0, soft_max=0.5, precision=3,
+            name="Max Area Distortion", **_default("chart_area_bound"), min=0.0, soft_max=0.5, precision=3,
             description="Auto Seams: largest area distortion of a chart (0 keeps every face's area share)"),
-        no_flip=BoolProperty(name="No Flip", default=d("no_flip", True),
+        no_flip=BoolProperty(name="No Flip", **_default("no_flip"),
                              description="Guarantee no flipped faces"),
-        pack_islands=BoolProperty(name="Pack Islands", default=d("pack_islands"),
+        pack_islands=BoolProperty(name="Pack Islands", **_default("pack_islands"),
                                   description="Pack the unwrapped islands into the UV tile"),
-        margin=FloatProperty(name="Margin", default=d("margin"), min=0.0, max=1.0, precision=3,
+        margin=FloatProperty(name="Margin", **_default("margin"), min=0.0, max=1.0, precision=3,
                              description="Space between packed islands"),
         pack_shape=EnumProperty(
-            name="Pack Shape", default=d("pack_shape"),
+            name="Pack Shape", **_default("pack_shape"),
             items=(('AABB', "Bounding Box", "Pack island bounding boxes (fast)"),
                    ('CONVEX', "Convex Hull", "Pack convex hulls (tighter, slower)"),
                    ('CONCAVE', "Exact Shape", "Pack the exact island outlines (tightest, slowest)")),
             description="Shape used for packing (bpy.ops.uv.pack_islands shape_method)"),
-        correct_aspect=BoolProperty(name="Correct Aspect", default=d("correct_aspect"),
+        correct_aspect=BoolProperty(name="Correct Aspect", **_default("correct_aspect"),
                                     description="Map UVs taking the image aspect ratio into account"),
     )
 
