@@ -209,17 +209,21 @@ def _call(arappp, c, lo, hi, options):
         **options, **extra)
 
 
-def solve_mesh(arappp, mesh, islands, options):
+def solve_mesh(arappp, mesh, islands, options, timings=None):
     """Solve ``islands`` of one mesh with one core call; fill each island's UVs or its ``error``.
 
     Never raises for a bad island: the caller must be able to keep old UVs and go on. Reads the mesh
-    only. If the call as a whole is refused (pins of two islands on one UV, a panic in the core),
-    each island is solved on its own, so the defect costs only its island.
+    only. ``timings``, a dict, gets the seconds of the core input, the core calls and the rest
+    added to its ``input``, ``core`` and ``distribute``. If the call as a whole is refused (pins
+    of two islands on one UV, a panic in the core), each island is solved on its own, so the
+    defect costs only its island.
     """
     work = [isl for isl in islands if len(isl.faces)]
     if not work:
         return
+    clock = _Clock(timings)
     c = core_input(mesh, work)
+    clock("input")
     for k, isl in enumerate(work):
         if isl.tri_count == 0:
             isl.error = "no triangles"
@@ -227,8 +231,10 @@ def solve_mesh(arappp, mesh, islands, options):
         result = _call(arappp, c, 0, len(work), options)
     except (ValueError, RuntimeError, ArithmeticError, TypeError):
         result = None
+    clock("core")
     if result is not None:
         _take(arappp, result, c, work, 0, len(work), mesh, options)
+        clock("distribute")
         return
     for k, isl in enumerate(work):
         if isl.tri_count == 0:
@@ -241,7 +247,10 @@ def solve_mesh(arappp, mesh, islands, options):
             isl.internal_error = isinstance(ex, RuntimeError)
             isl.error = str(ex) or type(ex).__name__
             continue
+        finally:
+            clock("core")
         _take(arappp, one, c, work, k, k + 1, mesh, options)
+        clock("distribute")
 
 
 def _take(arappp, result, c, islands, lo, hi, mesh, options):
@@ -316,6 +325,20 @@ def _take(arappp, result, c, islands, lo, hi, mesh, options):
         isl.duplicates = [sorted({int(tri_faces[int(t) - a]) for t in group}) for group in dup_of[k - lo]]
 
 
+class _Clock:
+    """Adds the seconds since its last call to ``timings[phase]`` (nothing when ``timings`` is None)."""
+
+    def __init__(self, timings):
+        self.timings = timings
+        self.last = time.perf_counter()
+
+    def __call__(self, phase):
+        now = time.perf_counter()
+        if self.timings is not None:
+            self.timings[phase] = self.timings.get(phase, 0.0) + (now - self.last)
+        self.last = now
+
+
 def _signed_areas(uv):
     """Twice the signed area of each UV triangle, uv: (T, 3, 2)."""
     a = uv[:, 1] - uv[:, 0]
@@ -382,7 +405,9 @@ def unwrap_objects(context, objects=None, report=None, show_summary=True, **sett
     and for a finished run the counts and figures (``islands``, ``faces``, ``triangles``,
     ``seconds``, ``flipped``, ``overlapping``, ``charts``, ``finite``, ``failed`` [(object, faces,
     error)], ``failed_faces`` {object: [Blender face ids]}, ``duplicates``, ``pin_flips``,
-    ``options``, ``angle``/``area``/``l2_stretch``).
+    ``options``, ``angle``/``area``/``l2_stretch``, and ``timings``: seconds per phase, ``read``,
+    ``label``, ``input`` (the core's arrays), ``core`` (the ``arappp.unwrap`` calls), ``distribute``,
+    ``place``, ``write``, ``pack`` and ``report``).
     """
     import bmesh
     reports = _Reports(report)
@@ -402,6 +427,9 @@ def unwrap_objects(context, objects=None, report=None, show_summary=True, **sett
         return cancelled("ARAP++: the arappp solver is not installed ({})".format(ex))
 
     t_start = time.perf_counter()
+    # Seconds per phase, summed over meshes, for the summary (``timings``) and the benchmark.
+    timings = {}
+    clock = _Clock(timings)
     if s["seams_from_uv"]:
         problem = _seams_from_uv(context, objects)
         if problem:
@@ -416,7 +444,9 @@ def unwrap_objects(context, objects=None, report=None, show_summary=True, **sett
         mesh = mesh_io.read_mesh(ob, bm)
         if not mesh.n_selected:
             continue
+        clock("read")
         work.append((ob, bm, mesh, mesh_io.collect_islands(mesh, ob.name)))
+        clock("label")
 
     if not work:
         return cancelled("ARAP++: no selected faces")
@@ -447,7 +477,9 @@ def unwrap_objects(context, objects=None, report=None, show_summary=True, **sett
                 added.append((ob, bm, uv_layer))
             mesh_io.mesh_triangles(bm, mesh)
             aspx, aspy = image_aspect(context, ob) if s["correct_aspect"] else (1.0, 1.0)
-            solve_mesh(arappp, mesh, islands, options)
+            clock("read")
+            solve_mesh(arappp, mesh, islands, options, timings)
+            clock.last = time.perf_counter()
             ok = []
             for island in islands:
                 if island.error is None:
@@ -473,6 +505,7 @@ def unwrap_objects(context, objects=None, report=None, show_summary=True, **sett
         wm.progress_end()
 
     _place_islands([isl for *_, ok in written for isl in ok])
+    clock("place")
     # The UVs each mesh holds after the write, for the report; None where it must re-read them.
     wrote = []
     for ob, bm, uv_layer, mesh, ok in written:
@@ -480,14 +513,17 @@ def unwrap_objects(context, objects=None, report=None, show_summary=True, **sett
         # Auto Seams' cuts become the mesh's seams, for the artist to see, edit and re-unwrap.
         mesh_io.mark_seams(bm, [e for isl in ok for e in isl.chart_seams])
         bmesh.update_edit_mesh(ob.data, loop_triangles=False, destructive=False)
+    clock("write")
 
     if s["pack_islands"] and any(ok for *_, ok in written):
         _pack(context, written, failed, s, reports)
         # Packing moves, turns and scales islands in float32; a sliver's sign could change.
         wrote = [None] * len(written)
+    clock("pack")
 
     summary = _report(written, failed, time.perf_counter() - t_start, show_summary, options, s, wrote, reports)
-    summary.update(status=['FINISHED'], reports=reports.lines)
+    clock("report")
+    summary.update(status=['FINISHED'], reports=reports.lines, timings=timings)
     return summary
 
 

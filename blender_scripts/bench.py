@@ -63,8 +63,10 @@ def worker(method, faces):
     import arappp  # noqa: F401
     rss_before = _status_kb("VmRSS")
     exact_peak = _reset_peak()
+    phases = {}
     if method == "ARAP++ operator":
-        uv, sec, _ = cl.operator_unwrap(ob, F)
+        uv, sec, summary = cl.operator_unwrap(ob, F)
+        phases = dict(summary.get("timings") or {})
     elif method == "ARAP++ arappp.unwrap":
         r, sec = cl.run_arappp(V, F)
         uv = r.uv
@@ -80,7 +82,7 @@ def worker(method, faces):
     print("BENCH:" + json.dumps(dict(method=method, faces=int(len(F)), vertices=int(len(V)), seconds=sec,
                                      rss_before_mb=rss_before / 1024, peak_mb=peak / 1024,
                                      peak_exact=exact_peak, area=m["area"], angle=m["angle"],
-                                     flipped=m["flipped"], **extra)), flush=True)
+                                     flipped=m["flipped"], phases=phases, **extra)), flush=True)
 
 
 # Per-stage seconds of arappp.unwrap (result.timings, summed over islands), in table order.
@@ -368,6 +370,7 @@ def report(results, args, out, load, real=()):
             else:
                 cells.append("{:.4f} / {}".format(r["area"], r["flipped"]))
         lines.append("| {} | {} |".format(m, " | ".join(cells)))
+    lines += operator_phases(cell, sizes, actual, ref)
     lines += ["", "## Goals", ""]
     op130, cf130 = cell.get((ref, 130_000)), cell.get(("Blender CONFORMAL", 130_000))
     if op130 and cf130 and "seconds" in op130 and "seconds" in cf130:
@@ -414,6 +417,32 @@ def report(results, args, out, load, real=()):
     fig.tight_layout()
     fig.savefig(out / "bench.png", dpi=100)
     plt.close(fig)
+
+
+# The add-on's phases (its summary's ``timings``), in the order it runs them.
+PHASES = (("read", "read the mesh"), ("label", "islands"), ("input", "core arrays"), ("core", "arappp.unwrap"),
+          ("distribute", "results to islands"), ("place", "place"), ("write", "write UVs"),
+          ("pack", "pack_islands"), ("report", "report"))
+
+
+def operator_phases(cell, sizes, actual, ref):
+    """Where the operator's seconds go: the add-on's own phases, and the rest of the ``bpy.ops`` call
+    (Blender's operator machinery and the undo step it records)."""
+    rows = [(n, cell.get((ref, n))) for n in sizes]
+    rows = [(n, r) for n, r in rows if r and r.get("phases")]
+    if not rows:
+        return []
+    lines = ["", "## Where the operator's seconds go", "",
+             "The add-on's phases as its summary times them (`timings`); *bpy.ops rest* is the operator call "
+             "minus their sum: Blender's operator machinery and the undo step it records.", "",
+             "| faces | operator s | " + " | ".join(label for _, label in PHASES) + " | bpy.ops rest |",
+             "|---" * (3 + len(PHASES)) + "|"]
+    for n, r in rows:
+        ph = r["phases"]
+        rest = r["seconds"] - sum(ph.values())
+        lines.append("| {} | {:.3f} | {} | {:.3f} |".format(
+            _k(actual.get(n, n)), r["seconds"], " | ".join("{:.3f}".format(ph.get(k, 0.0)) for k, _ in PHASES), rest))
+    return lines
 
 
 def _nominal(faces, sizes):
