@@ -206,11 +206,8 @@ def unwrap_with(objs, method):
     summary = None
     try:
         if method == "arappp":
-            summary = batch.addon_package().unwrap_objects(bpy.context, pack_islands=True, margin=0.001,
-                                                           correct_aspect=False)
-            status = set(summary["status"])
-            if 'FINISHED' not in status:
-                raise RuntimeError("; ".join(msg for level, msg in summary["reports"] if level == 'ERROR'))
+            # Through bpy.ops, as Blender's own methods below, so the times compare alike.
+            status, summary = batch.run_operator(pack_islands=True, margin=0.001, correct_aspect=False)
         else:
             status = bpy.ops.uv.unwrap(method=method.upper(), margin=0.001, correct_aspect=False)
     except RuntimeError as ex:  # an operator that reports an error raises from a script

@@ -489,30 +489,14 @@ def blender_unwrap(ob, F, method):
 
 def operator_unwrap(ob, F, **opts):
     """The add-on's operator as a user runs it (``bpy.ops``, undo step included; defaults unless
-    given); returns (per-corner UVs, seconds, summary). The summary is what the add-on's
-    ``unwrap_objects`` (the operator's ``execute``) returned, with ``status`` what ``bpy.ops``
-    returned."""
-    import importlib
-    import bpy
+    given); returns (per-corner UVs, seconds, summary): what the add-on's ``unwrap_objects`` (the
+    operator's ``execute``) returned, with ``status`` what ``bpy.ops`` returned."""
     import unwrap as batch
     edit_all(ob)
-    run = importlib.import_module(batch.addon_package().__name__ + ".unwrap")
-    original = run.unwrap_objects
-    seen = []
-
-    def recorded(*args, **kwargs):
-        seen.append(original(*args, **kwargs))
-        return seen[-1]
-    run.unwrap_objects = recorded
     t = time.perf_counter()
-    try:
-        status = sorted(bpy.ops.uv.arappp_unwrap(**opts))
-    except RuntimeError as ex:  # an ERROR report raises from a script
-        status = ["ERROR: {}".format(str(ex).strip())]
-    finally:
-        sec = time.perf_counter() - t
-        run.unwrap_objects = original
-    summary = dict(seen[-1]) if seen else {}
+    status, summary = batch.run_operator(**opts)
+    sec = time.perf_counter() - t
+    summary = dict(summary or {})
     summary["status"] = status
     return read_loop_uvs(ob, F), sec, summary
 

@@ -1,5 +1,6 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-"""Batch UV unwrapping with the ARAP++ operator, through Blender's own importers and exporters.
+"""Batch UV unwrapping with the ARAP++ operator's run (the add-on's ``unwrap_objects``, which returns
+its summary), through Blender's own importers and exporters.
 
     blender --background --python blender_scripts/unwrap.py -- IN OUT [options]
     python blender_scripts/unwrap.py IN OUT [options]          # with the bpy module
@@ -18,6 +19,7 @@ others unwrapped); 2 for bad arguments.
 
 import argparse
 import concurrent.futures
+import importlib
 import importlib.util
 import json
 import math
@@ -98,6 +100,30 @@ def addon_package():
     if cls is None:
         raise BatchError("the ARAP++ operator is not registered")
     return importlib.import_module(cls.__module__.rpartition(".")[0])
+
+
+def run_operator(**opts):
+    """``bpy.ops.uv.arappp_unwrap(**opts)`` as a user runs it (operator machinery and undo step
+    included, so it is timed like Blender's own unwraps); returns (status, summary). ``status`` is
+    what ``bpy.ops`` returned, or ["ERROR: message"] when an ERROR report made it raise;
+    ``summary`` is what the add-on's ``unwrap_objects`` (the operator's ``execute``) returned, or
+    None. The summary is taken from that function's return value while the call lasts."""
+    import bpy
+    run = importlib.import_module(addon_package().__name__ + ".unwrap")
+    original = run.unwrap_objects
+    seen = []
+
+    def recorded(*args, **kwargs):
+        seen.append(original(*args, **kwargs))
+        return seen[-1]
+    run.unwrap_objects = recorded
+    try:
+        status = sorted(bpy.ops.uv.arappp_unwrap(**opts))
+    except RuntimeError as ex:
+        status = ["ERROR: {}".format(blender_error(ex))]
+    finally:
+        run.unwrap_objects = original
+    return status, (seen[-1] if seen else None)
 
 
 # ---- reading ---------------------------------------------------------------------------------
