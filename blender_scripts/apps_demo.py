@@ -206,9 +206,8 @@ def unwrap_with(objs, method):
     summary = None
     try:
         if method == "arappp":
-            status = bpy.ops.uv.arappp_unwrap(pack_islands=True, margin=0.001, correct_aspect=False)
-            mod = batch.operator_module()
-            summary = dict(getattr(mod, "last_summary", None) or {}) if mod else {}
+            # Through bpy.ops, as Blender's own methods below, so the times compare alike.
+            status, summary = batch.run_operator(pack_islands=True, margin=0.001, correct_aspect=False)
         else:
             status = bpy.ops.uv.unwrap(method=method.upper(), margin=0.001, correct_aspect=False)
     except RuntimeError as ex:  # an operator that reports an error raises from a script

@@ -90,7 +90,7 @@ def run_mesh(mesh):
     record(rows, mesh, "xatlas", "other", lambda: um.run_xatlas(V, F) + ("",))
 
     def op():
-        uv, sec, summ = um.operator_unwrap(ob, F)
+        uv, sec, summ = um.addon_unwrap(ob, F)
         return uv, sec, "{} island(s)".format(summ.get("islands"))
     record(rows, mesh, "ARAP++ (operator)", "ARAP++", op)
 

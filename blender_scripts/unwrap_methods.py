@@ -9,7 +9,6 @@ corner ``k`` of face ``f`` and no re-matching is needed (checked in :func:`read_
 maps are measured by is ``uv_measure``; the meshes they run on are ``mesh_sets``.
 """
 
-import sys
 import time
 
 import numpy as np
@@ -133,16 +132,29 @@ def blender_unwrap(ob, F, method):
 
 
 def operator_unwrap(ob, F, **opts):
-    """The add-on's operator (defaults unless given); returns (per-corner UVs, seconds, summary)."""
-    import bpy
+    """The add-on's operator as a user runs it (``bpy.ops``, undo step included; defaults unless
+    given); returns (per-corner UVs, seconds, summary): what the add-on's ``unwrap_objects`` (the
+    operator's ``execute``) returned, with ``status`` what ``bpy.ops`` returned."""
+    import unwrap as batch
     edit_all(ob)
     t = time.perf_counter()
-    res = bpy.ops.uv.arappp_unwrap(**opts)
+    status, summary = batch.run_operator(**opts)
     sec = time.perf_counter() - t
-    mod = sys.modules.get("arap_pp_uv.operators") or next(
-        (m for n, m in sys.modules.items() if n.endswith("arap_pp_uv.operators")), None)
-    summary = dict(getattr(mod, "last_summary", None) or {})
-    summary["status"] = sorted(res)
+    summary = dict(summary or {})
+    summary["status"] = status
+    return read_loop_uvs(ob, F), sec, summary
+
+
+def addon_unwrap(ob, F, **opts):
+    """The same run through the add-on's ``unwrap_objects`` (what the operator's ``execute`` calls),
+    which returns the run's summary; returns (per-corner UVs, seconds, summary)."""
+    import bpy
+    import unwrap as batch
+    edit_all(ob)
+    addon = batch.addon_package()
+    t = time.perf_counter()
+    summary = addon.unwrap_objects(bpy.context, **opts)
+    sec = time.perf_counter() - t
     return read_loop_uvs(ob, F), sec, summary
 
 

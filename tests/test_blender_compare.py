@@ -56,7 +56,7 @@ out = dict(faces=len(mesh.F), boundary_loops=mesh.boundary_loops)
 for method in ("ANGLE_BASED", "CONFORMAL"):
     uv, _ = um.blender_unwrap(ob, mesh.F, method)
     out[method] = uvm.measure(mesh.V, mesh.F, uv)
-uv, _, summary = um.operator_unwrap(ob, mesh.F)
+uv, _, summary = um.addon_unwrap(ob, mesh.F)
 out["ARAPPP"] = uvm.measure(mesh.V, mesh.F, uv)
 out["status"] = summary["status"]
 out["failed"] = summary.get("failed")
