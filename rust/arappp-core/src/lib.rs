@@ -18,32 +18,28 @@
 // measure, determinant or step is sent down the rejecting branch. `partial_cmp` rewrites would flip that.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod arap;
-pub mod charts;
-pub mod cut;
-pub mod cutgraph;
 pub mod error;
-pub mod face_islands;
-pub mod factor;
-pub mod fitting;
-pub mod flatten;
-pub mod generate;
-pub mod geometry;
-pub mod holes;
-pub mod init;
-pub mod io;
-pub mod islands;
-pub mod lscm;
-pub mod metrics;
-pub mod noflip;
-pub mod options;
-pub mod overlap;
-pub mod pinstart;
-pub mod polish;
-pub mod solver;
-pub mod topology;
-pub mod unwrap;
-pub mod weights;
+
+// The layers, bottom to top; each uses only the ones listed before it
+// (docs/DESIGN.md, "Layers"; `tests/layers.rs` checks it).
+pub mod analysis;
+pub mod global;
+pub mod injectivity;
+pub mod local;
+pub mod mesh;
+pub mod methods;
+pub mod pipeline;
+pub mod strategies;
+
+// The modules under their earlier, flat paths, for callers that name them so.
+pub use analysis::{metrics, overlap};
+pub use global::factor;
+pub use injectivity::polish;
+pub use local::{fitting, flatten, weights};
+pub use mesh::{cut, cutgraph, face_islands, generate, geometry, io, islands, topology};
+pub use methods::{arap, init, lscm, solver};
+pub use pipeline::{charts, options, unwrap};
+pub use strategies::{holes, noflip, pinstart};
 
 pub use arap::{arap, Arap};
 pub use charts::{unwrap_charts, ChartBound, Charts, DEFAULT_AREA_BOUND, DEFAULT_L2_BOUND};

@@ -6,7 +6,7 @@
 //! vertices along it into one copy per side, a non-manifold edge (three or
 //! more faces) is opened like a seam, and a non-manifold "bow-tie" vertex
 //! gets one copy per fan. None of this needs a validated mesh: it runs before
-//! [`crate::Topology::new`], which then checks each island separately.
+//! [`crate::mesh::topology::Topology::new`], which then checks each island separately.
 //!
 //! A seam that is not an edge of the mesh is an error
 //! ([`MeshError::SeamNotAnEdge`]): Blender marks seams on real edges, so a
@@ -50,7 +50,7 @@ impl CutMesh {
 /// Errors: a face index out of range ([`MeshError::IndexOutOfRange`]), a seam
 /// that is not an edge of any face ([`MeshError::SeamNotAnEdge`]). Repeated
 /// vertices in a face, duplicate faces and the like pass through untouched
-/// for [`crate::Topology::new`] to report per island.
+/// for [`crate::mesh::topology::Topology::new`] to report per island.
 pub fn cut_along_seams(vertex_count: usize, faces: &[[u32; 3]], seams: &[[u32; 2]]) -> Result<CutMesh, MeshError> {
     for (f, face) in faces.iter().enumerate() {
         if let Some(&v) = face.iter().find(|&&v| v as usize >= vertex_count) {

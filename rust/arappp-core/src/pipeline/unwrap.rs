@@ -6,7 +6,7 @@
 //! each), [`cut_along_seams`], split into [`islands`], then per island (in parallel, each failure contained):
 //! orientation check, [`Topology::new`], automatic cut of closed and
 //! higher-genus islands ([`auto_cut`]) or a [`MeshError::ClosedIsland`]
-//! naming it, pins, and ARAP++ ([`crate::solver::arappp`], which dispatches
+//! naming it, pins, and ARAP++ ([`crate::methods::solver::arappp`], which dispatches
 //! genus-0 islands with several boundary loops to §4.5).
 //!
 //! Conventions:
@@ -27,15 +27,15 @@
 //!   mirrored against its normal.
 //! * Errors of an island name INPUT vertex and face ids, not local ones.
 
-use crate::cut::{cut_along_seams, CutMesh};
-use crate::cutgraph::{auto_cut, hole_cut, CutGraph};
+use crate::analysis::metrics::{distortion, Metrics};
 use crate::error::MeshError;
-use crate::islands::{islands, orientation, Island};
-use crate::metrics::{distortion, Metrics};
-use crate::options::Options;
-use crate::solver::{IterationRecord, Timings};
+use crate::mesh::cut::{cut_along_seams, CutMesh};
+use crate::mesh::cutgraph::{auto_cut, hole_cut, CutGraph};
+use crate::mesh::islands::{islands, orientation, Island};
+use crate::methods::solver::{IterationRecord, Timings};
+use crate::pipeline::options::Options;
 
-use crate::topology::Topology;
+use crate::mesh::topology::Topology;
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -316,7 +316,7 @@ fn split_islands(positions: &[[f64; 3]], faces: &[[u32; 3]], seams: &[[u32; 2]])
 /// Groups (of two or more) of faces on the same three vertices, each group
 /// increasing, groups by their first face.
 fn duplicate_groups(faces: &[[u32; 3]]) -> Vec<Vec<u32>> {
-    let keyed = crate::topology::sorted_face_keys(faces);
+    let keyed = crate::mesh::topology::sorted_face_keys(faces);
     let mut groups = Vec::new();
     let mut s = 0;
     while s < keyed.len() {
@@ -479,8 +479,8 @@ fn solve_island(
 
     // An island solved as it is reuses its topology; a cut one has new faces.
     let result = match recut {
-        None => crate::solver::arappp_with_topology(&solve_positions, solve_faces, topology, &pins, &island_options),
-        Some(_) => crate::solver::arappp_with_pins(&solve_positions, solve_faces, &pins, &island_options),
+        None => crate::methods::solver::arappp_with_topology(&solve_positions, solve_faces, topology, &pins, &island_options),
+        Some(_) => crate::methods::solver::arappp_with_pins(&solve_positions, solve_faces, &pins, &island_options),
     }
     .map_err(|e| to_input_ids(e, island, to_island))?;
     report.history = result.history.clone();

@@ -33,16 +33,16 @@ use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Side;
 
+use crate::analysis::metrics::distortion_per_vertex;
 use crate::error::MeshError;
-use crate::flatten::{local_flattening, RingGeometry};
-use crate::geometry::{corner_angles, corner_lengths, mollify, triangle_area};
-use crate::init::initial_map;
-use crate::lscm::{lscm, DEGENERATE_SPRING};
-use crate::metrics::distortion_per_vertex;
-use crate::options::{Options, Weights};
-use crate::solver::{DiskResult, IterationRecord, Timings};
-use crate::topology::{check_positions, Topology, NO_FACE};
-use crate::weights::ring_weights;
+use crate::local::flatten::{local_flattening, RingGeometry};
+use crate::local::weights::ring_weights;
+use crate::mesh::geometry::{corner_angles, corner_lengths, mollify, triangle_area};
+use crate::mesh::topology::{check_positions, Topology, NO_FACE};
+use crate::methods::init::initial_map;
+use crate::methods::lscm::{lscm, DEGENERATE_SPRING};
+use crate::methods::solver::{DiskResult, IterationRecord, Timings};
+use crate::pipeline::options::{Options, Weights};
 
 /// A flattened triangle whose doubled area is below this fraction of its
 /// summed squared edge lengths is degenerate: its angles (and cotangents)
@@ -55,7 +55,7 @@ pub const DEGENERATE_AREA_RATIO: f64 = 1e-10;
 /// it. `positions` V×3, `faces` F×3; returns F×3×2.
 ///
 /// Built from the edge lengths after the intrinsic mollification of
-/// [`crate::geometry::mollify`] — the same lengths ARAP++ flattens its
+/// [`crate::mesh::geometry::mollify`] — the same lengths ARAP++ flattens its
 /// 1-rings from — so a zero-area face becomes a thin but proper triangle
 /// and its angles and cotangents stay finite.
 pub fn triangle_flattening(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[[f64; 2]; 3]> {
@@ -257,7 +257,7 @@ impl Arap {
         let setup_seconds = start.elapsed().as_secs_f64();
         let factor_start = Instant::now();
         let free = n - 1;
-        crate::factor::sequential_faer();
+        crate::global::factor::sequential_faer();
         let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(free, free, &triplets)
             .map_err(|e| MeshError::Factorization(format!("ARAP Laplacian assembly: {e:?}")))?;
         let llt =
@@ -397,9 +397,9 @@ impl Arap {
 /// same map (Table 2). `positions` V×3, `faces` F×3; returns V×2.
 ///
 /// * One boundary loop: Floater's shape-preserving map with the boundary on
-///   a circle ([`crate::init::initial_map`], Algorithm 1 line 3), built from
+///   a circle ([`crate::methods::init::initial_map`], Algorithm 1 line 3), built from
 ///   the same mollified lengths, flattened 1-rings and weights as
-///   [`crate::solver::Solver`] builds it.
+///   [`crate::methods::solver::Solver`] builds it.
 /// * Several loops: LSCM with automatic pins ([`lscm`]), the initial map of
 ///   §4.5 approach 1 — Floater's map would need the holes filled.
 pub fn arap_initial_map(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Result<Vec<[f64; 2]>, MeshError> {

@@ -18,11 +18,11 @@
 //! always passes, so the splitting ends.
 //! See docs/DESIGN.md ("Auto Seams") for the measurements behind the choices.
 
+use crate::analysis::overlap::overlaps;
 use crate::error::MeshError;
-use crate::options::Options;
-use crate::overlap::overlaps;
-use crate::solver::Timings;
-use crate::unwrap::{unwrap, IslandReport, Pin, Unwrap};
+use crate::methods::solver::Timings;
+use crate::pipeline::options::Options;
+use crate::pipeline::unwrap::{unwrap, IslandReport, Pin, Unwrap};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::time::Instant;
@@ -345,7 +345,7 @@ fn chart_passes(report: &IslandReport, uv: &[[[f64; 2]; 3]], faces: &[[u32; 3]],
     }
     let chart_faces: Vec<[u32; 3]> = report.faces.iter().map(|&f| faces[f as usize]).collect();
     let chart_uv: Vec<[[f64; 2]; 3]> = report.faces.iter().map(|&f| uv[f as usize]).collect();
-    let area: f64 = chart_uv.iter().map(|t| crate::geometry::signed_area_2d(t[0], t[1], t[2])).sum();
+    let area: f64 = chart_uv.iter().map(|t| crate::mesh::geometry::signed_area_2d(t[0], t[1], t[2])).sum();
     if !(area > 0.0) {
         return false;
     }
@@ -648,9 +648,9 @@ fn match_surface_area(positions: &[[f64; 3]], faces: &[[u32; 3]], chart: &[u32],
     let mut centroid = [0.0; 2];
     for &f in chart {
         let [a, b, c] = faces[f as usize].map(|v| positions[v as usize]);
-        area3 += crate::geometry::area_3d(a, b, c);
+        area3 += crate::mesh::geometry::area_3d(a, b, c);
         let t = uv[f as usize];
-        area2 += crate::geometry::signed_area_2d(t[0], t[1], t[2]);
+        area2 += crate::mesh::geometry::signed_area_2d(t[0], t[1], t[2]);
         for p in t {
             centroid[0] += p[0];
             centroid[1] += p[1];
@@ -803,6 +803,6 @@ pub fn unwrap_charts(
     let islands = charts.into_iter().map(|(r, _)| r).collect();
     let mut duplicate_faces = search.duplicates;
     duplicate_faces.sort_unstable();
-    let unwrap = crate::unwrap::assemble(positions, faces, uv, islands, duplicate_faces, search.timings, start)?;
+    let unwrap = crate::pipeline::unwrap::assemble(positions, faces, uv, islands, duplicate_faces, search.timings, start)?;
     Ok(Charts { unwrap, face_chart, seams: added, seam_length, failed })
 }

@@ -4,8 +4,8 @@
 //! bijection (Tutte 1963, Floater 2003), which makes it the flip-free start.
 
 use crate::error::MeshError;
-use crate::factor::Factorization;
-use crate::topology::Topology;
+use crate::global::factor::Factorization;
+use crate::mesh::topology::Topology;
 use faer::sparse::Triplet;
 use faer::Mat;
 use std::f64::consts::PI;

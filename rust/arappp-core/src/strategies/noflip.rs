@@ -120,12 +120,12 @@ pub(crate) fn lerp_map(uv0: &[[f64; 2]], uv1: &[[f64; 2]], alpha: f64) -> Vec<[f
 
 // ------------------------------------------------------------------ strategy
 
+use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::error::MeshError;
-use crate::metrics::{distortion_per_vertex, Metrics};
-use crate::options::Options;
-use crate::polish::{polish_symmetric_dirichlet_with_fixed, PolishEnergy, PolishOptions, PolishReport};
-use crate::solver::{DiskResult, IterationRecord, Solver};
-use crate::unwrap::Pin;
+use crate::injectivity::polish::{polish_symmetric_dirichlet_with_fixed, PolishEnergy, PolishOptions, PolishReport};
+use crate::methods::solver::{DiskResult, IterationRecord, Solver};
+use crate::pipeline::options::Options;
+use crate::pipeline::unwrap::Pin;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -158,7 +158,7 @@ pub enum Stage {
     StretchTheta(f64),
     /// ARAP++ iterations, every step capped by [`max_injective_step`].
     Guarded,
-    /// The symmetric-Dirichlet polish of [`crate::polish`] from the best
+    /// The symmetric-Dirichlet polish of [`crate::injectivity::polish`] from the best
     /// candidate before it.
     Polish,
     /// The polish from the initial (Tutte/Floater) map instead.
@@ -350,7 +350,7 @@ fn polished(
 ///    iterations from the best of those (or the initial map), each step
 ///    capped by [`max_injective_step`] (Smith & Schaefer 2015), until they
 ///    stall (α < [`STALL_STEP`] [`STALL_COUNT`] times);
-/// 3. the symmetric-Dirichlet polish ([`crate::polish`]) from the best
+/// 3. the symmetric-Dirichlet polish ([`crate::injectivity::polish`]) from the best
 ///    candidate;
 /// 4. the L²-stretch polish ([`PolishEnergy::Stretch`]) from the
 ///    symmetric-Dirichlet optimum (when plain ARAP++ folded, or the
@@ -360,7 +360,7 @@ fn polished(
 ///
 /// The result is the flip-free candidate with the lowest area distortion
 /// among those with L² ≤ [`L2_TARGET`], else the one with the lowest L². The
-/// initial map (Floater's shape-preserving map on a circle, [`crate::init`])
+/// initial map (Floater's shape-preserving map on a circle, [`crate::methods::init`])
 /// is flip-free by Tutte's theorem, so there is always a start; if floating
 /// point broke even that, the error says so. The polish holds pinned
 /// vertices where its start had them.
@@ -377,7 +377,7 @@ pub fn no_flip(
 fn no_flip_with_topology(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
-    topology: Option<crate::Topology>,
+    topology: Option<crate::mesh::topology::Topology>,
     pins: &[Pin],
     options: &Options,
     parts: &NoFlipOptions,
@@ -397,7 +397,7 @@ fn no_flip_with_topology(
     if !pins.is_empty() && !(signed_area_min(faces, solver.initial_uv()) > 0.0) {
         let unsnapped = solver.unsnapped_initial_uv().map(<[_]>::to_vec);
         if let Some(start) = unsnapped {
-            if let Some(uv) = crate::pinstart::flip_free_pinned_start(positions, faces, pins, &start)? {
+            if let Some(uv) = crate::strategies::pinstart::flip_free_pinned_start(positions, faces, pins, &start)? {
                 solver.set_initial_map_holding_pins(uv);
             }
         }
@@ -527,12 +527,13 @@ fn no_flip_with_topology(
         // Name the face that makes it impossible: a zero-area 3D triangle
         // (every candidate's L² stretch is then infinite), else one the
         // initial map could not lay out with positive area.
-        let area3 = |f: &[u32; 3]| crate::geometry::area_3d(positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]);
+        let area3 =
+            |f: &[u32; 3]| crate::mesh::geometry::area_3d(positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]);
         let total: f64 = faces.iter().map(area3).sum();
         let face = faces.iter().position(|f| area3(f) <= 1e-12 * total.max(f64::MIN_POSITIVE)).or_else(|| {
             faces
                 .iter()
-                .position(|f| !(crate::geometry::signed_area_2d(init[f[0] as usize], init[f[1] as usize], init[f[2] as usize]) > 0.0))
+                .position(|f| !(crate::mesh::geometry::signed_area_2d(init[f[0] as usize], init[f[1] as usize], init[f[2] as usize]) > 0.0))
         });
         return Err(MeshError::NoFlipFreeMap {
             face,
@@ -560,7 +561,7 @@ pub fn arappp_no_flip(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], 
 pub(crate) fn arappp_no_flip_with_topology(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
-    topology: Option<crate::Topology>,
+    topology: Option<crate::mesh::topology::Topology>,
     pins: &[Pin],
     options: &Options,
 ) -> Result<DiskResult, MeshError> {

@@ -4,7 +4,7 @@
 //! `topology.ring_offsets[i]..ring_offsets[i+1]`, spoke `t = s − offset`. The
 //! ring triangle `t` lies between spoke `t` and spoke `t+1`.
 
-use crate::topology::{Topology, NO_FACE};
+use crate::mesh::topology::{Topology, NO_FACE};
 use std::f64::consts::PI;
 
 /// Largest angle sum a flattened *boundary* fan keeps. The paper does not say
@@ -54,7 +54,7 @@ fn corner_of(face: &[u32; 3], v: u32) -> usize {
 }
 
 impl RingGeometry {
-    /// `lengths` and `angles` are F×3 corner-indexed (see [`crate::geometry`]).
+    /// `lengths` and `angles` are F×3 corner-indexed (see [`crate::mesh::geometry`]).
     pub fn new(topo: &Topology, faces: &[[u32; 3]], lengths: &[[f64; 3]], angles: &[[f64; 3]]) -> RingGeometry {
         let n = topo.ring_vertices.len();
         let mut g = RingGeometry {

@@ -2,7 +2,7 @@
 //! Blender's unwraps and xatlas are all measured by the same code.
 
 use crate::error::MeshError;
-use crate::geometry::{area_3d, signed_area_2d};
+use crate::mesh::geometry::{area_3d, signed_area_2d};
 use rayon::prelude::*;
 
 /// A UV triangle whose |area| is at most this fraction of the mean UV

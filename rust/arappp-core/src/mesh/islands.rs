@@ -1,13 +1,13 @@
 //! Splitting a cut mesh into islands, each with compact local arrays.
 //!
-//! After [`crate::cut::cut_along_seams`] every cut vertex is one fan of
+//! After [`crate::mesh::cut::cut_along_seams`] every cut vertex is one fan of
 //! edge-connected corners, so faces that share a cut vertex are also
 //! connected through edges: connectivity through shared cut vertices is
 //! exactly Blender's UV islands.
 
-use crate::cut::CutMesh;
 use crate::error::MeshError;
-use crate::topology::face_components;
+use crate::mesh::cut::CutMesh;
+use crate::mesh::topology::face_components;
 
 /// One connected island of a cut mesh, in local numbering.
 ///
@@ -145,7 +145,7 @@ pub fn orientation(faces: &[[u32; 3]]) -> Result<Vec<bool>, MeshError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cut::cut_along_seams;
+    use crate::mesh::cut::cut_along_seams;
 
     #[test]
     fn two_triangles_on_a_seam_are_two_islands() {

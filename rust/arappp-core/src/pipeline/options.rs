@@ -108,7 +108,7 @@ pub enum InitialMap {
     ShapePreservingSymmetric,
 }
 
-/// Options of [`crate::Solver`] and [`crate::unwrap`].
+/// Options of [`crate::Solver`] and [`crate::pipeline::unwrap`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
     pub weights: Weights,

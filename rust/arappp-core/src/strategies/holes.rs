@@ -4,26 +4,26 @@
 //! * Approach 2, the default ([`Holes::VirtualNodes`], [`arappp_virtual_nodes`]):
 //!   the longest loop is the outer boundary; every other loop is a hole,
 //!   filled by a virtual node fanned to it (Step 1, [`HoleFilling`]); Algorithm 1
-//!   runs on the resulting disk (Step 2, [`crate::solver::Solver`]); the
+//!   runs on the resulting disk (Step 2, [`crate::methods::solver::Solver`]); the
 //!   virtual nodes and their triangles are removed (Step 3,
 //!   [`HoleFilling::strip_uv`]). Nothing of them is in the result: UVs are
 //!   V×2 for the input's V, metrics are over the input faces, the fixed
 //!   vertex is an input vertex.
 //! * Approach 1 ([`Holes::LscmInit`], [`arappp_lscm_init`]): LSCM initial map
-//!   ([`crate::lscm`]), then Eq. (6) iterated on the mesh as it is.
+//!   ([`crate::methods::lscm`]), then Eq. (6) iterated on the mesh as it is.
 //!
 //! [`arappp_multi_boundary`] dispatches on the loop count and `options.holes`.
 
 use std::sync::Mutex;
 use std::time::Instant;
 
+use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::error::MeshError;
-use crate::lscm::lscm;
-use crate::metrics::{distortion_per_vertex, Metrics};
-use crate::noflip::{arappp_no_flip, signed_area_min};
-use crate::options::{Holes, Options};
-use crate::solver::{arappp, DiskResult, IterationRecord, Solver, Timings};
-use crate::topology::{check_positions, Topology};
+use crate::mesh::topology::{check_positions, Topology};
+use crate::methods::lscm::lscm;
+use crate::methods::solver::{arappp, DiskResult, IterationRecord, Solver, Timings};
+use crate::pipeline::options::{Holes, Options};
+use crate::strategies::noflip::{arappp_no_flip, signed_area_min};
 
 /// Index into `topology.boundary_loops` of the outer boundary of §4.5: the
 /// longest loop by 3D length (sum of its edge lengths) — the paper's
@@ -160,7 +160,7 @@ impl HoleFilling {
 }
 
 /// ARAP++ on a genus-0 mesh with any number of boundary loops (§4.5): one
-/// loop is the disk case ([`crate::solver::arappp`]); several go to
+/// loop is the disk case ([`crate::methods::solver::arappp`]); several go to
 /// approach 2 ([`arappp_virtual_nodes`]) or approach 1 ([`arappp_lscm_init`])
 /// by `options.holes`. Per-vertex UVs, V×2. With `options.no_flip`, an
 /// approach-1 map that is not flip-free is replaced by approach 2's.
@@ -195,7 +195,7 @@ pub fn arappp_multi_boundary(positions: &[[f64; 3]], faces: &[[u32; 3]], options
 /// solver's, on the filled mesh.
 ///
 /// With `options.no_flip` the filled disk goes through
-/// [`crate::noflip::no_flip`] (flip-free on the filled mesh, hence on the
+/// [`crate::strategies::noflip::no_flip`] (flip-free on the filled mesh, hence on the
 /// input faces); its history is then only the final map's record.
 pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
     let start = Instant::now();
@@ -259,7 +259,7 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
         let mut run = run_on_filled(&mut solver, &filled, options)?;
         run.restarts = attempt;
         total.add(&run.timings);
-        if crate::solver::keep_better_run(&mut best, run) {
+        if crate::methods::solver::keep_better_run(&mut best, run) {
             break;
         }
     }
@@ -308,7 +308,7 @@ fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &Options) -
     Ok(DiskResult { uv, metrics, history, fixed_vertex: run.fixed_vertex, restarts: 0, timings: run.timings })
 }
 
-/// §4.5 approach 1: the LSCM map ([`crate::lscm::lscm`], automatic pins) as
+/// §4.5 approach 1: the LSCM map ([`crate::methods::lscm::lscm`], automatic pins) as
 /// S*_0, then Eq. (6) iterated on the mesh with its holes open.
 ///
 /// Needs a [`Solver`] that accepts several boundary loops when

@@ -28,9 +28,9 @@
 //! prefer creases and tips, where a seam is least visible and removes the
 //! most distortion; Dijkstra then keeps them short.
 
-use crate::cut::{cut_along_seams, find, CutMesh};
-use crate::geometry::{angle_defects, corner_angles, corner_lengths};
-use crate::topology::{Topology, NO_FACE};
+use crate::mesh::cut::{cut_along_seams, find, CutMesh};
+use crate::mesh::geometry::{angle_defects, corner_angles, corner_lengths};
+use crate::mesh::topology::{Topology, NO_FACE};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 

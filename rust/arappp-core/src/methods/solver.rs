@@ -10,16 +10,16 @@
 //! and the fixed vertex, so it is factored once per fixed vertex; every
 //! iteration only refits L and back-substitutes for u and v together.
 
+use crate::analysis::metrics::{Metrics, SurfaceReference};
 use crate::error::MeshError;
-use crate::factor::Factorization;
-use crate::fitting::{fitting_matrix, Mat2};
-use crate::flatten::{local_flattening, RingGeometry};
-use crate::geometry::{angle_defects, corner_angles, corner_lengths, mollify, triangle_area};
-use crate::init::initial_map;
-use crate::metrics::{Metrics, SurfaceReference};
-use crate::options::{GlobalSystem, Holes, InitialMap, Options, Weights};
-use crate::topology::{check_positions, Topology, NO_FACE};
-use crate::unwrap::Pin;
+use crate::global::factor::Factorization;
+use crate::local::fitting::{fitting_matrix, Mat2};
+use crate::local::flatten::{local_flattening, RingGeometry};
+use crate::mesh::geometry::{angle_defects, corner_angles, corner_lengths, mollify, triangle_area};
+use crate::mesh::topology::{check_positions, Topology, NO_FACE};
+use crate::methods::init::initial_map;
+use crate::pipeline::options::{GlobalSystem, Holes, InitialMap, Options, Weights};
+use crate::pipeline::unwrap::Pin;
 use faer::sparse::Triplet;
 use faer::Mat;
 use rayon::prelude::*;
@@ -45,7 +45,7 @@ pub struct Timings {
     /// The start map (Floater's map, LSCM or both), part of `setup`; it
     /// overlaps the first factorization, which runs beside it.
     pub start_map: f64,
-    /// No-flip stages ([`crate::noflip`]), each 0 when it did not run: the
+    /// No-flip stages ([`crate::strategies::noflip`]), each 0 when it did not run: the
     /// §4.6 θ search, the guarded iterations, the symmetric-Dirichlet
     /// polish, and the L²-stretch and blended polishes.
     pub theta_search: f64,
@@ -204,10 +204,10 @@ impl Solver {
         let ((weights, sp_weights), (twin, surface)) = rayon::join(
             || {
                 rayon::join(
-                    || crate::weights::ring_weights(options.weights, &topo, &geom, &flat),
+                    || crate::local::weights::ring_weights(options.weights, &topo, &geom, &flat),
                     || {
                         (options.weights != Weights::ShapePreserving)
-                            .then(|| crate::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat))
+                            .then(|| crate::local::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat))
                     },
                 )
             },
@@ -243,23 +243,23 @@ impl Solver {
         let total_area: f64 = face_area.iter().sum();
         let defects = angle_defects(topo.vertex_count, faces, &angles, &topo.is_boundary);
         let symmetric_start =
-            || crate::init::initial_map_symmetric(&topo, positions, &sp_weights, &twin, &topo.boundary_loops[0], total_area);
+            || crate::methods::init::initial_map_symmetric(&topo, positions, &sp_weights, &twin, &topo.boundary_loops[0], total_area);
         // Floater's map needs one boundary loop; several take LSCM (§4.5 approach 1).
         let start_map = || -> Result<Vec<[f64; 2]>, MeshError> {
             Ok(if topo.boundary_loops.len() > 1 {
-                crate::lscm::lscm(positions, faces, None)?.uv
+                crate::methods::lscm::lscm(positions, faces, None)?.uv
             } else {
                 match options.initial_map {
                     InitialMap::ShapePreserving => initial_map(&topo, positions, &sp_weights, &topo.boundary_loops[0], total_area)?,
-                    InitialMap::Lscm => crate::lscm::lscm(positions, faces, None)?.uv,
+                    InitialMap::Lscm => crate::methods::lscm::lscm(positions, faces, None)?.uv,
                     InitialMap::ShapePreservingSymmetric => symmetric_start()?,
-                    InitialMap::Auto if faces.len() > crate::options::LARGE_ISLAND_FACES => symmetric_start()?,
+                    InitialMap::Auto if faces.len() > crate::pipeline::options::LARGE_ISLAND_FACES => symmetric_start()?,
                     InitialMap::Auto => {
                         // One sparse factorization each, and faer runs sequentially:
                         // side by side they cost one (Solver::new at 130k faces, when Auto still tried LSCM there: 0.91 s -> 0.60 s).
                         let (floater, lscm) = rayon::join(
                             || initial_map(&topo, positions, &sp_weights, &topo.boundary_loops[0], total_area),
-                            || crate::lscm::lscm(positions, faces, None).ok().map(|l| l.uv),
+                            || crate::methods::lscm::lscm(positions, faces, None).ok().map(|l| l.uv),
                         );
                         let floater = floater?;
                         let score =
@@ -346,7 +346,7 @@ impl Solver {
         &self.init_uv
     }
 
-    /// ω_ij per slot (see [`crate::flatten`] for slots).
+    /// ω_ij per slot (see [`crate::local::flatten`] for slots).
     pub fn weights(&self) -> &[f64] {
         &self.weights
     }
@@ -508,7 +508,7 @@ impl Solver {
             *r = acc;
         });
         let energy = &self.slot_energy;
-        crate::metrics::ordered_reduce(energy.len(), 0.0, |s| energy[s], |a, b| a + b)
+        crate::analysis::metrics::ordered_reduce(energy.len(), 0.0, |s| energy[s], |a, b| a + b)
     }
 
     /// The global energy W = Σ E(f_i) (§4.3, Eq. (5)) of any map `q` (V×2),
@@ -960,8 +960,8 @@ pub fn fixed_vertex_candidates(topo: &Topology, geom: &RingGeometry, defects: &[
 
 /// One-shot ARAP++ (Algorithm 1): per-vertex UVs (V×2) of a disk, or of a
 /// genus-0 mesh with several boundary loops through §4.5
-/// ([`crate::holes`]); with `options.no_flip`, the flip-free strategy of
-/// [`crate::noflip`].
+/// ([`crate::strategies::holes`]); with `options.no_flip`, the flip-free strategy of
+/// [`crate::strategies::noflip`].
 pub fn arappp(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
     arappp_with_pins(positions, faces, &[], options)
 }
@@ -991,10 +991,10 @@ pub(crate) fn arappp_with_topology(
             );
             return Err(MeshError::InvalidPin { index: 0, vertex, uv, reason });
         }
-        return crate::holes::arappp_multi_boundary(positions, faces, options);
+        return crate::strategies::holes::arappp_multi_boundary(positions, faces, options);
     }
     if options.no_flip {
-        return crate::noflip::arappp_no_flip_with_topology(positions, faces, Some(topo), pins, options);
+        return crate::strategies::noflip::arappp_no_flip_with_topology(positions, faces, Some(topo), pins, options);
     }
     Solver::with_topology(positions, faces, Some(topo), pins, options)?.solve()
 }

@@ -2,13 +2,13 @@
 //! SIGGRAPH 2002): free boundary, two pinned vertices.
 //!
 //! A public method of its own: the initial map of the multi-boundary
-//! approach 1 of §4.5 ([`crate::options::Holes::LscmInit`]) and a baseline of
+//! approach 1 of §4.5 ([`crate::pipeline::options::Holes::LscmInit`]) and a baseline of
 //! the paper's Table 3. It needs no hole filling, so it runs on any
 //! genus-0 mesh with one or several boundary loops.
 //!
 //! # The system
 //! Every triangle `t` is flattened isometrically
-//! ([`crate::arap::triangle_flattening`]) to `z_0, z_1, z_2` (complex numbers)
+//! ([`crate::methods::arap::triangle_flattening`]) to `z_0, z_1, z_2` (complex numbers)
 //! and gives one complex residual (Lévy et al. 2002, §3.3)
 //!
 //! ```text
@@ -39,10 +39,10 @@ use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Side;
 
-use crate::arap::{is_degenerate_triangle, triangle_flattening};
 use crate::error::MeshError;
-use crate::solver::Timings;
-use crate::topology::{check_positions, Topology};
+use crate::mesh::topology::{check_positions, Topology};
+use crate::methods::arap::{is_degenerate_triangle, triangle_flattening};
+use crate::methods::solver::Timings;
 
 /// Weight of the springs that replace the conformal residual of a
 /// degenerate triangle (dimensionless, like the residual's 6×6 block of a
@@ -175,7 +175,7 @@ impl Lscm {
         let setup_seconds = start.elapsed().as_secs_f64();
 
         let factor_start = Instant::now();
-        crate::factor::sequential_faer();
+        crate::global::factor::sequential_faer();
         let matrix = SparseColMat::<usize, f64>::try_new_from_triplets(2 * free, 2 * free, &triplets)
             .map_err(|e| MeshError::Factorization(format!("LSCM matrix assembly: {e:?}")))?;
         let llt =

@@ -1,5 +1,5 @@
 //! The five convex-combination weights of §3.1 (Table 1), with the boundary
-//! treatment of §4.4. Weights are per slot (see [`crate::flatten`]) and sum
+//! treatment of §4.4. Weights are per slot (see [`crate::local::flatten`]) and sum
 //! to 1 at every vertex.
 //!
 //! At a boundary vertex the endpoints j_0 and j_{d−1} have one adjacent ring
@@ -14,9 +14,9 @@
 //! very obtuse rings) falls back to mean-value weights, which are always
 //! positive.
 
-use crate::flatten::RingGeometry;
-use crate::options::{Weights, INTRINSIC_LAMBDA};
-use crate::topology::Topology;
+use crate::local::flatten::RingGeometry;
+use crate::mesh::topology::Topology;
+use crate::pipeline::options::{Weights, INTRINSIC_LAMBDA};
 use std::f64::consts::PI;
 
 /// Normalised weights ω_ij of every slot.

@@ -11,7 +11,7 @@
 //! Appendix's E(δ) for the signed σ2 (authalic). A J with σ1 = 0 (all
 //! corners collapsed) has no preferred rotation: L = identity.
 
-use crate::options::Fitting;
+use crate::pipeline::options::Fitting;
 
 pub type Mat2 = [f64; 4];
 

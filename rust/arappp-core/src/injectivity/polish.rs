@@ -6,7 +6,7 @@
 //! energy Blender's Minimum Stretch (SLIM) minimises. It is a barrier: it goes
 //! to +∞ as any triangle collapses, so a descent method whose steps stay
 //! inside the flip-free region (each step capped by
-//! [`crate::noflip::max_injective_step`], then Armijo backtracking on E)
+//! [`crate::strategies::noflip::max_injective_step`], then Armijo backtracking on E)
 //! keeps every triangle positively oriented and never increases E.
 //!
 //! Two descent directions, [`PolishMethod`]:
@@ -21,11 +21,11 @@
 //! 1 for v), factor it with faer's sparse Cholesky on a symbolic analysis
 //! computed once (the pattern never changes, the values do every iteration).
 
+use crate::analysis::metrics::ordered_reduce;
 use crate::error::MeshError;
-use crate::factor::PatternCholesky;
-use crate::geometry::{corner_lengths, mollify, triangle_area};
-use crate::metrics::ordered_reduce;
-use crate::noflip::{lerp_map, max_injective_step, signed_area2};
+use crate::global::factor::PatternCholesky;
+use crate::mesh::geometry::{corner_lengths, mollify, triangle_area};
+use crate::strategies::noflip::{lerp_map, max_injective_step, signed_area2};
 use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 use faer::Mat;
 use rayon::prelude::*;
@@ -134,7 +134,7 @@ struct Rest {
 }
 
 /// Rest triangles from the mollified 3D edge lengths of
-/// [`crate::geometry::mollify`] (Sharp & Crane 2020, §4.5), so zero-area and
+/// [`crate::mesh::geometry::mollify`] (Sharp & Crane 2020, §4.5), so zero-area and
 /// needle triangles get a small but valid rest shape and a finite energy.
 fn rest_triangles(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Rest {
     let mut lengths = corner_lengths(positions, faces);
@@ -188,7 +188,7 @@ fn psi(j: &[f64; 4], k: Psi) -> f64 {
 /// Symmetric Dirichlet energy of `uv` (#V×2) over `faces` (#F×3) of
 /// `positions` (#V×3), area-normalised: 4 at an isometry, +∞ if any face is
 /// flipped or degenerate. Rest shapes use the mollified edge lengths of
-/// [`crate::geometry::mollify`].
+/// [`crate::mesh::geometry::mollify`].
 pub fn symmetric_dirichlet_energy(positions: &[[f64; 3]], faces: &[[u32; 3]], uv: &[[f64; 2]]) -> f64 {
     let rest = rest_triangles(positions, faces);
     energy(&rest, faces, uv, PolishEnergy::SymmetricDirichlet.coefficients())

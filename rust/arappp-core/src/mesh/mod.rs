@@ -1,0 +1,11 @@
+//! Layer 1, the mesh: topology, cuts, islands, intrinsic geometry, reading and generating meshes.
+//! Uses only `error` (docs/DESIGN.md, "Layers").
+
+pub mod cut;
+pub mod cutgraph;
+pub mod face_islands;
+pub mod generate;
+pub mod geometry;
+pub mod io;
+pub mod islands;
+pub mod topology;
