@@ -640,13 +640,13 @@ pub fn check_unwrap(c: &Case) {
                         }
                     }
                     // Only pins that allow no flip-free map may leave flips, and they are counted.
-                    if c.options.no_flip && island.pin_flips == 0 {
+                    if c.options.no_flip() && island.pin_flips == 0 {
                         let a = signed_area2(uv[0], uv[1], uv[2]);
                         assert!(a > 0.0, "no_flip: face {f} of island {k} has signed area {a} ({uv:?})");
                     }
                 }
                 if island.pin_flips > 0 {
-                    assert!(c.options.no_flip && island.pins > 0, "island {k}: pin_flips without pins or no_flip");
+                    assert!(c.options.no_flip() && island.pins > 0, "island {k}: pin_flips without pins or no_flip");
                     assert_eq!(
                         island.pin_flips,
                         m.flipped + m.degenerate,
@@ -684,7 +684,7 @@ pub fn check_disk(c: &Case) {
     }
     // Pins that allow no flip-free map come back held, with their flips counted; without pins
     // the map is flip-free.
-    if c.options.no_flip && c.pins.is_empty() {
+    if c.options.no_flip() && c.pins.is_empty() {
         let a = signed_area_min(&c.faces, &out.uv);
         assert!(a > 0.0, "no_flip: smallest signed area {a}");
     }

@@ -43,17 +43,17 @@ fn run() -> Result<(), String> {
         let val = args.get(k + 1).ok_or(format!("{} needs a value\n{USAGE}", args[k]))?;
         let bad = |e: &dyn std::fmt::Display| format!("{}: {e}", args[k]);
         match args[k].as_str() {
-            "--weights" => opts.weights = val.parse::<Weights>().map_err(|e| bad(&e))?,
-            "--fitting" => opts.fitting = val.parse::<Fitting>().map_err(|e| bad(&e))?,
-            "--system" => opts.global_system = val.parse::<GlobalSystem>().map_err(|e| bad(&e))?,
-            "--init" => opts.initial_map = val.parse::<InitialMap>().map_err(|e| bad(&e))?,
+            "--weights" => opts.strategy.solver.weights = val.parse::<Weights>().map_err(|e| bad(&e))?,
+            "--fitting" => opts.strategy.solver.fitting = val.parse::<Fitting>().map_err(|e| bad(&e))?,
+            "--system" => opts.strategy.solver.global_system = val.parse::<GlobalSystem>().map_err(|e| bad(&e))?,
+            "--init" => opts.strategy.solver.initial_map = val.parse::<InitialMap>().map_err(|e| bad(&e))?,
             "--no-flip" => {
-                opts.no_flip = val.parse().map_err(|e| bad(&e))?;
+                opts.strategy.no_flip = val.parse().map_err(|e| bad(&e))?;
             }
-            "--iterations" => opts.max_iterations = val.parse().map_err(|e| bad(&e))?,
-            "--tolerance" => opts.tolerance = val.parse().map_err(|e| bad(&e))?,
-            "--theta" => opts.stretch_theta = Some(val.parse().map_err(|e| bad(&e))?),
-            "--fixed-vertex" => opts.fixed_vertex = Some(val.parse().map_err(|e| bad(&e))?),
+            "--iterations" => opts.strategy.solver.max_iterations = val.parse().map_err(|e| bad(&e))?,
+            "--tolerance" => opts.strategy.solver.tolerance = val.parse().map_err(|e| bad(&e))?,
+            "--theta" => opts.strategy.solver.stretch_theta = Some(val.parse().map_err(|e| bad(&e))?),
+            "--fixed-vertex" => opts.strategy.solver.fixed_vertex = Some(val.parse().map_err(|e| bad(&e))?),
             "--seams" => seams_file = Some(val.clone()),
             other => return Err(format!("unknown option {other}\n{USAGE}")),
         }

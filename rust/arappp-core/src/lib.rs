@@ -18,6 +18,28 @@
 // measure, determinant or step is sent down the rejecting branch. `partial_cmp` rewrites would flip that.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+/// `FromStr` and `name()` for an option enum: the names the Python binding and the Blender operator use.
+macro_rules! names {
+    ($ty:ty, $what:literal, $($name:literal => $val:path),+ $(,)?) => {
+        impl std::str::FromStr for $ty {
+            type Err = $crate::error::MeshError;
+            fn from_str(s: &str) -> Result<Self, $crate::error::MeshError> {
+                match s {
+                    $($name => Ok($val),)+
+                    _ => Err($crate::error::MeshError::InvalidOption(format!(
+                        concat!("unknown ", $what, " {:?}; expected one of {:?}"), s, [$($name),+]))),
+                }
+            }
+        }
+        impl $ty {
+            /// The name used by the Python binding and the Blender operator.
+            pub fn name(self) -> &'static str {
+                match self { $($val => $name,)+ }
+            }
+        }
+    };
+}
+
 pub mod error;
 
 // The layers, bottom to top; each uses only the ones listed before it
@@ -37,7 +59,12 @@ pub use global::factor;
 pub use injectivity::polish;
 pub use local::{fitting, flatten, weights};
 pub use mesh::{cut, cutgraph, face_islands, generate, geometry, io, islands, topology};
-pub use methods::{arap, init, lscm, solver};
+pub use methods::{arap, init, lscm};
+/// [`methods::solver`], with the one-shot [`arappp`] that was defined there.
+pub mod solver {
+    pub use crate::methods::solver::*;
+    pub use crate::strategies::dispatch::{arappp, arappp_with_pins};
+}
 pub use pipeline::{charts, options, unwrap};
 pub use strategies::{holes, noflip, pinstart};
 
@@ -46,9 +73,13 @@ pub use charts::{unwrap_charts, ChartBound, Charts, DEFAULT_AREA_BOUND, DEFAULT_
 pub use error::MeshError;
 pub use holes::{arappp_multi_boundary, HoleFilling};
 pub use lscm::{lscm, Lscm, LscmResult};
+pub use methods::run::{DiskResult, IterationRecord, Timings};
 pub use metrics::{distortion, distortion_per_vertex, Metrics};
 pub use options::{Fitting, GlobalSystem, Holes, InitialMap, Options, Weights};
 pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};
-pub use solver::{arappp, DiskResult, IterationRecord, Solver, Timings};
+pub use solver::Solver;
+pub use solver::SolverOptions;
+pub use strategies::dispatch::{arappp, arappp_with_pins};
+pub use strategies::StrategyOptions;
 pub use topology::Topology;
 pub use unwrap::{unwrap, IslandReport, Pin, Unwrap};

@@ -2,3 +2,4 @@
 //! Uses only the layers below (docs/DESIGN.md, "Layers").
 
 pub mod factor;
+pub mod system;

@@ -24,8 +24,8 @@
 use crate::analysis::metrics::ordered_reduce;
 use crate::error::MeshError;
 use crate::global::factor::PatternCholesky;
+use crate::injectivity::step::{lerp_map, max_injective_step, signed_area2};
 use crate::mesh::geometry::{corner_lengths, mollify, triangle_area};
-use crate::strategies::noflip::{lerp_map, max_injective_step, signed_area2};
 use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
 use faer::Mat;
 use rayon::prelude::*;

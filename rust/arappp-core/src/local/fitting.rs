@@ -11,7 +11,21 @@
 //! Appendix's E(δ) for the signed σ2 (authalic). A J with σ1 = 0 (all
 //! corners collapsed) has no preferred rotation: L = identity.
 
-use crate::pipeline::options::Fitting;
+/// Family of the fitting matrix L (paper §4.2, Conclusions 1–3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Fitting {
+    /// δ1 = δ2 = 1 (Conclusion 3): L is a rotation.
+    Isometric,
+    /// δ1 = δ2 = (σ1 + σ2)/2 (Conclusion 1): L is a similarity.
+    Conformal,
+    /// δ1 = δ, δ2 = 1/δ (Conclusion 2, Appendix): det L = 1.
+    Authalic,
+}
+
+names!(Fitting, "fitting",
+    "isometric" => Fitting::Isometric,
+    "conformal" => Fitting::Conformal,
+    "authalic" => Fitting::Authalic);
 
 pub type Mat2 = [f64; 4];
 

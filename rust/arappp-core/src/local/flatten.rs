@@ -4,6 +4,7 @@
 //! `topology.ring_offsets[i]..ring_offsets[i+1]`, spoke `t = s − offset`. The
 //! ring triangle `t` lies between spoke `t` and spoke `t+1`.
 
+use crate::mesh::geometry::{corner_lengths, mollify};
 use crate::mesh::topology::{Topology, NO_FACE};
 use std::f64::consts::PI;
 
@@ -151,4 +152,48 @@ fn scale_to_full_turn(wedge: &mut [f64]) {
             return;
         }
     }
+}
+
+// ARAP's and LSCM's flattening: each triangle on its own, not the 1-ring.
+
+/// A flattened triangle whose doubled area is below this fraction of its
+/// summed squared edge lengths is degenerate: its angles (and cotangents)
+/// are numerically meaningless. After mollification this only happens to a
+/// face whose corners all coincide; the guard keeps even that finite.
+pub const DEGENERATE_AREA_RATIO: f64 = 1e-10;
+
+/// Each triangle flattened isometrically to the plane (Liu et al. 2008, §3):
+/// corner 0 at the origin, corner 1 on the positive x axis, corner 2 above
+/// it. `positions` V×3, `faces` F×3; returns F×3×2.
+///
+/// Built from the edge lengths after the intrinsic mollification of
+/// [`crate::mesh::geometry::mollify`] — the same lengths ARAP++ flattens its
+/// 1-rings from — so a zero-area face becomes a thin but proper triangle
+/// and its angles and cotangents stay finite.
+pub fn triangle_flattening(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[[f64; 2]; 3]> {
+    let mut lengths = corner_lengths(positions, faces);
+    mollify(&mut lengths);
+    lengths
+        .iter()
+        .map(|l| {
+            // l[c] is opposite corner c: |x0 x1| = l[2], |x0 x2| = l[1], |x1 x2| = l[0].
+            if l[2] == 0.0 {
+                return [[0.0, 0.0], [0.0, 0.0], [l[1], 0.0]];
+            }
+            let x = (l[2] * l[2] + l[1] * l[1] - l[0] * l[0]) / (2.0 * l[2]);
+            let y = (l[1] * l[1] - x * x).max(0.0).sqrt();
+            [[0.0, 0.0], [l[2], 0.0], [x, y]]
+        })
+        .collect()
+}
+
+/// True for a flattened triangle (3×2) with (numerically) zero area; see
+/// [`DEGENERATE_AREA_RATIO`].
+pub fn is_degenerate_triangle(z: &[[f64; 2]; 3]) -> bool {
+    let e = |i: usize, j: usize| [z[j][0] - z[i][0], z[j][1] - z[i][1]];
+    let (e01, e02, e12) = (e(0, 1), e(0, 2), e(1, 2));
+    let double_area = e01[0] * e02[1] - e01[1] * e02[0];
+    let dot2 = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+    let scale = dot2(e01, e01) + dot2(e02, e02) + dot2(e12, e12);
+    !(double_area > DEGENERATE_AREA_RATIO * scale)
 }

@@ -16,8 +16,33 @@
 
 use crate::local::flatten::RingGeometry;
 use crate::mesh::topology::Topology;
-use crate::pipeline::options::{Weights, INTRINSIC_LAMBDA};
 use std::f64::consts::PI;
+
+/// The five convex-combination weights of paper §3.1 / Table 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Weights {
+    /// Tutte (1963): 1/d_i.
+    Uniform,
+    /// Floater (1997), from the flattened 1-ring; boundary rings get the two virtual nodes of §4.4.
+    ShapePreserving,
+    /// Floater (2003): (tan(α_{j-1}/2) + tan(α_j/2)) / |x_j − x_i|. The paper's choice (§5.1).
+    MeanValue,
+    /// Eck et al. (1995): cot β_ij + cot γ_ij. May be negative on obtuse meshes.
+    Cotan,
+    /// Desbrun et al. (2002): λ·conformal + (1 − λ)·authalic, λ = [`INTRINSIC_LAMBDA`].
+    Intrinsic,
+}
+
+/// λ of the intrinsic weights (Desbrun et al. 2002). The paper does not give
+/// it; 0.5 weighs the conformal (cotan) and authalic (χ) parts equally.
+pub const INTRINSIC_LAMBDA: f64 = 0.5;
+
+names!(Weights, "weights",
+    "uniform" => Weights::Uniform,
+    "shape_preserving" => Weights::ShapePreserving,
+    "mean_value" => Weights::MeanValue,
+    "cotan" => Weights::Cotan,
+    "intrinsic" => Weights::Intrinsic);
 
 /// Normalised weights ω_ij of every slot.
 pub fn ring_weights(kind: Weights, topo: &Topology, geom: &RingGeometry, flat: &[[f64; 2]]) -> Vec<f64> {

@@ -36,54 +36,16 @@ use faer::Side;
 use crate::analysis::metrics::distortion_per_vertex;
 use crate::error::MeshError;
 use crate::local::flatten::{local_flattening, RingGeometry};
+// The per-triangle flattening lived here; its old paths stay.
+pub use crate::local::flatten::{is_degenerate_triangle, triangle_flattening, DEGENERATE_AREA_RATIO};
 use crate::local::weights::ring_weights;
+use crate::local::weights::Weights;
 use crate::mesh::geometry::{corner_angles, corner_lengths, mollify, triangle_area};
 use crate::mesh::topology::{check_positions, Topology, NO_FACE};
 use crate::methods::init::initial_map;
 use crate::methods::lscm::{lscm, DEGENERATE_SPRING};
-use crate::methods::solver::{DiskResult, IterationRecord, Timings};
-use crate::pipeline::options::{Options, Weights};
-
-/// A flattened triangle whose doubled area is below this fraction of its
-/// summed squared edge lengths is degenerate: its angles (and cotangents)
-/// are numerically meaningless. After mollification this only happens to a
-/// face whose corners all coincide; the guard keeps even that finite.
-pub const DEGENERATE_AREA_RATIO: f64 = 1e-10;
-
-/// Each triangle flattened isometrically to the plane (Liu et al. 2008, §3):
-/// corner 0 at the origin, corner 1 on the positive x axis, corner 2 above
-/// it. `positions` V×3, `faces` F×3; returns F×3×2.
-///
-/// Built from the edge lengths after the intrinsic mollification of
-/// [`crate::mesh::geometry::mollify`] — the same lengths ARAP++ flattens its
-/// 1-rings from — so a zero-area face becomes a thin but proper triangle
-/// and its angles and cotangents stay finite.
-pub fn triangle_flattening(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[[f64; 2]; 3]> {
-    let mut lengths = corner_lengths(positions, faces);
-    mollify(&mut lengths);
-    lengths
-        .iter()
-        .map(|l| {
-            // l[c] is opposite corner c: |x0 x1| = l[2], |x0 x2| = l[1], |x1 x2| = l[0].
-            if l[2] == 0.0 {
-                return [[0.0, 0.0], [0.0, 0.0], [l[1], 0.0]];
-            }
-            let x = (l[2] * l[2] + l[1] * l[1] - l[0] * l[0]) / (2.0 * l[2]);
-            let y = (l[1] * l[1] - x * x).max(0.0).sqrt();
-            [[0.0, 0.0], [l[2], 0.0], [x, y]]
-        })
-        .collect()
-}
-
-/// True for a flattened triangle (3×2) with (numerically) zero area; see
-/// [`DEGENERATE_AREA_RATIO`].
-pub fn is_degenerate_triangle(z: &[[f64; 2]; 3]) -> bool {
-    let e = |i: usize, j: usize| [z[j][0] - z[i][0], z[j][1] - z[i][1]];
-    let (e01, e02, e12) = (e(0, 1), e(0, 2), e(1, 2));
-    let double_area = e01[0] * e02[1] - e01[1] * e02[0];
-    let scale = dot2(e01, e01) + dot2(e02, e02) + dot2(e12, e12);
-    !(double_area > DEGENERATE_AREA_RATIO * scale)
-}
+use crate::methods::run::{DiskResult, IterationRecord, Timings};
+use crate::methods::solver::SolverOptions;
 
 /// Cotangent weights of every flattened triangle (F×3): entry `i` is the
 /// cotangent of the angle at corner `i+2`, opposite the edge `(i, i+1)` —
@@ -204,7 +166,7 @@ pub struct Arap {
     /// Free index of every vertex, `u32::MAX` for the fixed one.
     free_index: Vec<u32>,
     llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
-    options: Options,
+    options: SolverOptions,
     setup_seconds: f64,
     factor_seconds: f64,
 }
@@ -218,7 +180,8 @@ impl Arap {
     /// rule) and `options.fixed_vertex` (`None`: vertex 0 — any vertex gives
     /// the same map up to translation). Weights, fitting and global system are
     /// those of ARAP by definition; the other options do not apply.
-    pub fn new(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<Arap, MeshError> {
+    pub fn new(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &impl AsRef<SolverOptions>) -> Result<Arap, MeshError> {
+        let options = options.as_ref();
         let start = Instant::now();
         options.validate()?;
         check_positions(positions)?;
@@ -440,7 +403,7 @@ pub fn arap_start(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Result<Vec<[f64
 
 /// One-shot ARAP (Liu et al. 2008): [`Arap::new`] then [`Arap::solve`].
 /// Per-vertex UVs (V×2) in the same [`DiskResult`] as ARAP++.
-pub fn arap(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
+pub fn arap(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &impl AsRef<SolverOptions>) -> Result<DiskResult, MeshError> {
     Arap::new(positions, faces, options)?.solve()
 }
 

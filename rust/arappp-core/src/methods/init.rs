@@ -10,6 +10,40 @@ use faer::sparse::Triplet;
 use faer::Mat;
 use std::f64::consts::PI;
 
+/// The start S*_0 of Algorithm 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InitialMap {
+    /// §4.2: Floater's shape-preserving map with the boundary on a circle.
+    /// Flip-free by Tutte's theorem, but far from a nearly developable
+    /// patch's shape, from which local/global iterations converge slowly
+    /// (a planar notched disk: angle/area 0.067/0.101 after 5 iterations).
+    ShapePreserving,
+    /// LSCM (Lévy et al. 2002), free boundary. Exact on developable patches,
+    /// but may fold (three_peaks: 30 flipped faces).
+    Lscm,
+    /// LSCM when it is flip-free and its area distortion is below that of
+    /// Floater's map, Floater's map otherwise: the start stays flip-free
+    /// (the no-flip strategy relies on that) and near-developable islands
+    /// start near their solution (the planar disk: 0/0 after 1 iteration).
+    /// Islands above [`LARGE_ISLAND_FACES`] faces take
+    /// [`InitialMap::ShapePreservingSymmetric`]: there the LSCM solve costs
+    /// more than it gives (a smooth 1M-face bump: +5 s, final area distortion
+    /// changed by < 1e-4), and the islands that gain most from LSCM (an
+    /// artist's small, nearly flat seam islands) are far smaller.
+    Auto,
+    /// Floater's shape-preserving weights made symmetric, (ω_ij + ω_ji)/2,
+    /// boundary on the same circle. Still a convex combination with positive
+    /// weights, so still a bijection (Floater 2003) — one sparse Cholesky
+    /// instead of the LU of Floater's own non-symmetric system.
+    ShapePreservingSymmetric,
+}
+
+names!(InitialMap, "initial map",
+    "shape_preserving" => InitialMap::ShapePreserving,
+    "lscm" => InitialMap::Lscm,
+    "auto" => InitialMap::Auto,
+    "shape_preserving_symmetric" => InitialMap::ShapePreservingSymmetric);
+
 /// Per-vertex UVs (V×2) of the initial map.
 ///
 /// `weights` are normalised shape-preserving weights per slot (only interior

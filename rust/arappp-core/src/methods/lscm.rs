@@ -8,7 +8,7 @@
 //!
 //! # The system
 //! Every triangle `t` is flattened isometrically
-//! ([`crate::methods::arap::triangle_flattening`]) to `z_0, z_1, z_2` (complex numbers)
+//! ([`crate::local::flatten::triangle_flattening`]) to `z_0, z_1, z_2` (complex numbers)
 //! and gives one complex residual (Lévy et al. 2002, §3.3)
 //!
 //! ```text
@@ -40,9 +40,9 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::Side;
 
 use crate::error::MeshError;
+use crate::local::flatten::{is_degenerate_triangle, triangle_flattening};
 use crate::mesh::topology::{check_positions, Topology};
-use crate::methods::arap::{is_degenerate_triangle, triangle_flattening};
-use crate::methods::solver::Timings;
+use crate::methods::run::Timings;
 
 /// Weight of the springs that replace the conformal residual of a
 /// degenerate triangle (dimensionless, like the residual's 6×6 block of a

@@ -4,4 +4,5 @@
 pub mod arap;
 pub mod init;
 pub mod lscm;
+pub mod run;
 pub mod solver;

@@ -12,88 +12,124 @@
 
 use crate::analysis::metrics::{Metrics, SurfaceReference};
 use crate::error::MeshError;
-use crate::global::factor::Factorization;
+use crate::global::system::{GlobalPhase, GlobalSystem, Pin};
+use crate::local::fitting::Fitting;
 use crate::local::fitting::{fitting_matrix, Mat2};
 use crate::local::flatten::{local_flattening, RingGeometry};
+use crate::local::weights::Weights;
 use crate::mesh::geometry::{angle_defects, corner_angles, corner_lengths, mollify, triangle_area};
 use crate::mesh::topology::{check_positions, Topology, NO_FACE};
 use crate::methods::init::initial_map;
-use crate::pipeline::options::{GlobalSystem, Holes, InitialMap, Options, Weights};
-use crate::pipeline::unwrap::Pin;
-use faer::sparse::Triplet;
+use crate::methods::init::InitialMap;
 use faer::Mat;
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// One local/global iteration as recorded in [`DiskResult::history`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct IterationRecord {
-    /// 0 is the initial map, 1.. the iterations.
-    pub iteration: usize,
-    pub metrics: Metrics,
-    /// Global energy W = Σ E(f_i) (§4.3) of this map, with L fitted to it.
-    pub energy: f64,
+pub use crate::methods::run::{DiskResult, IterationRecord, Timings};
+
+/// Options of Algorithm 1 on one disk ([`Solver`]): the weights, the fitting
+/// family, the global system, the start, the stopping rule and the §4.3
+/// fixed vertex and restarts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverOptions {
+    pub weights: Weights,
+    pub fitting: Fitting,
+    pub global_system: GlobalSystem,
+    /// The start of the iterations; the paper's is [`InitialMap::ShapePreserving`].
+    pub initial_map: InitialMap,
+    /// Upper bound on local/global iterations (§4.3: "less than five" suffices).
+    pub max_iterations: usize,
+    /// Stop when both angle and area distortion change by less than this (§4.3).
+    pub tolerance: f64,
+    /// Exponent θ of the stretch operator, Eq. (7); `None` runs plain Eq. (6).
+    pub stretch_theta: Option<f64>,
+    /// Vertex to hold fixed in the global phase; `None` picks one (§4.3).
+    pub fixed_vertex: Option<u32>,
+    /// Restarts with another fixed vertex when flips remain (§4.3).
+    pub max_restarts: usize,
+    /// Accept a genus-0 mesh with several boundary loops and iterate Eq. (6)
+    /// on it with its holes open (§4.5 approach 1, which sets it); otherwise
+    /// the mesh must be a disk.
+    pub open_holes: bool,
 }
 
-/// Seconds spent per phase.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Timings {
-    pub setup: f64,
-    pub factorization: f64,
-    pub local: f64,
-    pub solve: f64,
-    /// The start map (Floater's map, LSCM or both), part of `setup`; it
-    /// overlaps the first factorization, which runs beside it.
-    pub start_map: f64,
-    /// No-flip stages ([`crate::strategies::noflip`]), each 0 when it did not run: the
-    /// §4.6 θ search, the guarded iterations, the symmetric-Dirichlet
-    /// polish, and the L²-stretch and blended polishes.
-    pub theta_search: f64,
-    pub guarded: f64,
-    pub polish: f64,
-    pub stretch_polish: f64,
-    pub total: f64,
-}
-
-impl Timings {
-    pub fn add(&mut self, o: &Timings) {
-        self.setup += o.setup;
-        self.factorization += o.factorization;
-        self.local += o.local;
-        self.solve += o.solve;
-        self.start_map += o.start_map;
-        self.theta_search += o.theta_search;
-        self.guarded += o.guarded;
-        self.polish += o.polish;
-        self.stretch_polish += o.stretch_polish;
-        self.total += o.total;
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            weights: Weights::MeanValue,
+            fitting: Fitting::Isometric,
+            global_system: GlobalSystem::Eq6,
+            initial_map: InitialMap::ShapePreserving,
+            max_iterations: 5,
+            tolerance: 1e-3,
+            stretch_theta: None,
+            fixed_vertex: None,
+            max_restarts: 2,
+            open_holes: false,
+        }
     }
 }
 
-/// Result of ARAP++ on a disk.
-#[derive(Debug, Clone)]
-pub struct DiskResult {
-    /// UV of every vertex, V×2.
-    pub uv: Vec<[f64; 2]>,
-    pub metrics: Metrics,
-    pub history: Vec<IterationRecord>,
-    /// The vertex held fixed in the global phase (§4.3); the first pin when pins are given.
-    pub fixed_vertex: u32,
-    /// How many times the run restarted with another fixed vertex (§4.3).
-    pub restarts: usize,
-    pub timings: Timings,
+impl SolverOptions {
+    pub fn with_weights(mut self, w: Weights) -> Self {
+        self.weights = w;
+        self
+    }
+    pub fn with_fitting(mut self, f: Fitting) -> Self {
+        self.fitting = f;
+        self
+    }
+    pub fn with_global_system(mut self, g: GlobalSystem) -> Self {
+        self.global_system = g;
+        self
+    }
+    pub fn with_initial_map(mut self, m: InitialMap) -> Self {
+        self.initial_map = m;
+        self
+    }
+    pub fn with_max_iterations(mut self, n: usize) -> Self {
+        self.max_iterations = n;
+        self
+    }
+    pub fn with_tolerance(mut self, t: f64) -> Self {
+        self.tolerance = t;
+        self
+    }
+    pub fn with_stretch_theta(mut self, theta: Option<f64>) -> Self {
+        self.stretch_theta = theta;
+        self
+    }
+    pub fn with_fixed_vertex(mut self, v: Option<u32>) -> Self {
+        self.fixed_vertex = v;
+        self
+    }
+    pub fn with_max_restarts(mut self, n: usize) -> Self {
+        self.max_restarts = n;
+        self
+    }
+    pub fn with_open_holes(mut self, on: bool) -> Self {
+        self.open_holes = on;
+        self
+    }
+
+    /// Rejects option values no run could use.
+    pub fn validate(&self) -> Result<(), MeshError> {
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return Err(MeshError::InvalidOption(format!("tolerance must be finite and >= 0, got {}", self.tolerance)));
+        }
+        if let Some(t) = self.stretch_theta {
+            if !t.is_finite() {
+                return Err(MeshError::InvalidOption(format!("stretch_theta must be finite, got {t}")));
+            }
+        }
+        Ok(())
+    }
 }
 
-/// The factored global system for one set of fixed vertices.
-struct GlobalPhase {
-    fixed: Vec<u32>,
-    free: Vec<u32>,
-    /// (row, fixed vertex, A[row, fixed]) moved to the right-hand side.
-    coupling: Vec<(u32, u32, f64)>,
-    factor: Factorization,
-    /// Left null vector π of the full Eq. (6) matrix (πᵀT = 0), per vertex,
-    /// when one vertex is fixed; see [`Solver::global_phase`].
-    left_null: Option<Vec<f64>>,
+impl AsRef<SolverOptions> for SolverOptions {
+    fn as_ref(&self) -> &SolverOptions {
+        self
+    }
 }
 
 /// A step guard: given the previous and the new map, the fraction of the
@@ -106,7 +142,7 @@ pub struct Solver {
     positions: Vec<[f64; 3]>,
     faces: Vec<[u32; 3]>,
     topo: Topology,
-    options: Options,
+    options: SolverOptions,
     /// p_j per slot (p_i = 0), §4.2.
     flat: Vec<[f64; 2]>,
     /// [p_j, p_{j+1}]⁻¹ per slot that starts a ring triangle (Eq. (4)).
@@ -142,7 +178,7 @@ pub struct Solver {
 
 impl Solver {
     /// Precomputes ARAP++ for a disk-topology mesh: `positions` V×3, `faces` F×3.
-    pub fn new(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<Solver, MeshError> {
+    pub fn new(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &impl AsRef<SolverOptions>) -> Result<Solver, MeshError> {
         Solver::with_pins(positions, faces, &[], options)
     }
 
@@ -150,8 +186,13 @@ impl Solver {
     /// global phase in place of the single fixed vertex. One pin fixes the
     /// translation only (the initial map is moved onto it); two or more fix
     /// what they fix (the initial map is fitted to them by a similarity).
-    pub fn with_pins(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options) -> Result<Solver, MeshError> {
-        Solver::with_topology(positions, faces, None, pins, options)
+    pub fn with_pins(
+        positions: &[[f64; 3]],
+        faces: &[[u32; 3]],
+        pins: &[Pin],
+        options: &impl AsRef<SolverOptions>,
+    ) -> Result<Solver, MeshError> {
+        Solver::with_topology(positions, faces, None, pins, options.as_ref())
     }
 
     /// [`Solver::with_pins`] reusing `topology` when the caller has already
@@ -161,7 +202,7 @@ impl Solver {
         faces: &[[u32; 3]],
         topology: Option<Topology>,
         pins: &[Pin],
-        options: &Options,
+        options: &SolverOptions,
     ) -> Result<Solver, MeshError> {
         let t0 = Instant::now();
         options.validate()?;
@@ -174,7 +215,7 @@ impl Solver {
             _ => Topology::new(positions.len(), faces)?,
         };
         // §4.5 approach 1 iterates Eq. (6) on the open multi-boundary mesh.
-        if options.holes == Holes::LscmInit {
+        if options.open_holes {
             topo.require_genus_zero_with_boundary()?;
         } else {
             topo.require_disk()?;
@@ -253,7 +294,7 @@ impl Solver {
                     InitialMap::ShapePreserving => initial_map(&topo, positions, &sp_weights, &topo.boundary_loops[0], total_area)?,
                     InitialMap::Lscm => crate::methods::lscm::lscm(positions, faces, None)?.uv,
                     InitialMap::ShapePreservingSymmetric => symmetric_start()?,
-                    InitialMap::Auto if faces.len() > crate::pipeline::options::LARGE_ISLAND_FACES => symmetric_start()?,
+                    InitialMap::Auto if faces.len() > crate::global::system::LARGE_ISLAND_FACES => symmetric_start()?,
                     InitialMap::Auto => {
                         // One sparse factorization each, and faer runs sequentially:
                         // side by side they cost one (Solver::new at 130k faces, when Auto still tried LSCM there: 0.91 s -> 0.60 s).
@@ -287,7 +328,7 @@ impl Solver {
             let candidates = fixed_vertex_candidates(&topo, &geom, &defects);
             let first_fixed = fixed_set_of(pins, options, &candidates, topo.vertex_count, 0)?;
             let t = Instant::now();
-            global_phase_for(&topo, &weights, &twin, options.global_system, &first_fixed)
+            GlobalPhase::new(&topo, &weights, &twin, options.global_system, &first_fixed)
                 .map(|g| (g, t.elapsed().as_secs_f64(), candidates))
         });
         let (init_uv, start_map_seconds) = init_uv?;
@@ -438,7 +479,7 @@ impl Solver {
     /// Factors the global matrix with `fixed` held (§4.3): Eq. (6) rows
     /// q_i − Σ_j ω_ij q_j, or the symmetric minimiser of W.
     fn build_global(&self, fixed: &[u32]) -> Result<GlobalPhase, MeshError> {
-        global_phase_for(&self.topo, &self.weights, &self.twin, self.options.global_system, fixed)
+        GlobalPhase::new(&self.topo, &self.weights, &self.twin, self.options.global_system, fixed)
     }
 
     /// The local phase (§4.2): fits L to every ring triangle's Jacobian
@@ -545,62 +586,6 @@ impl Solver {
                 }
             })
             .collect()
-    }
-
-    /// The global phase (§4.3): solves Eq. (6) (or Eq. (7) when `row_scale`,
-    /// holding μ_i^θ, is given) for u and v at once with the kept factorization.
-    ///
-    /// With one fixed vertex, the n×n matrix T of Eq. (6) is singular
-    /// (T·1 = 0) and, not being symmetric, its left null vector π is not 1:
-    /// T q = b is solvable only when πᵀb = 0, which Eq. (6)'s b is not. Simply
-    /// dropping the fixed vertex's row dumps the whole inconsistency
-    /// (πᵀb/π_f) on that one vertex — the overlap around the fixed point that
-    /// §4.3 / Fig. 5 post-processes. Subtracting the constant (πᵀb/πᵀ1) from
-    /// every row first makes the system consistent, so the fixed vertex only
-    /// removes the translation. (The symmetric system has π = 1 and Σb = 0.)
-    fn global_phase(
-        &mut self,
-        g: &mut GlobalPhase,
-        q: &mut [[f64; 2]],
-        fixed_uv: &[[f64; 2]],
-        row_scale: Option<&[f64]>,
-        x: &mut Mat<f64>,
-    ) {
-        if let Some(mu) = row_scale {
-            // Eq. (7): μ_i^θ multiplies row i's left-hand side; dividing the
-            // right-hand side instead keeps the factored matrix unchanged.
-            for (b, m) in self.rhs.iter_mut().zip(mu) {
-                *b = [b[0] / m, b[1] / m];
-            }
-        }
-        if let Some(pi) = &g.left_null {
-            let (mut s, mut w) = ([0.0; 2], 0.0);
-            for (b, p) in self.rhs.iter().zip(pi) {
-                s = [s[0] + p * b[0], s[1] + p * b[1]];
-                w += p;
-            }
-            let c = [s[0] / w, s[1] / w];
-            for b in self.rhs.iter_mut() {
-                *b = [b[0] - c[0], b[1] - c[1]];
-            }
-        }
-        for (r, &i) in g.free.iter().enumerate() {
-            let b = self.rhs[i as usize];
-            x[(r, 0)] = b[0];
-            x[(r, 1)] = b[1];
-        }
-        for &(r, k, a) in &g.coupling {
-            let pos = g.fixed.iter().position(|&f| f == k).map(|p| fixed_uv[p]).unwrap_or(q[k as usize]);
-            x[(r as usize, 0)] -= a * pos[0];
-            x[(r as usize, 1)] -= a * pos[1];
-        }
-        g.factor.solve_in_place(x.as_mut());
-        for (r, &i) in g.free.iter().enumerate() {
-            q[i as usize] = [x[(r, 0)], x[(r, 1)]];
-        }
-        for (p, &f) in g.fixed.iter().enumerate() {
-            q[f as usize] = fixed_uv[p];
-        }
     }
 
     fn metrics(&self, q: &[[f64; 2]]) -> Metrics {
@@ -720,7 +705,7 @@ impl Solver {
             history[it - 1].energy = energy;
             let t = Instant::now();
             prev.copy_from_slice(&q);
-            self.global_phase(&mut g, &mut q, &fixed_uv, row_scale.as_deref(), &mut x);
+            g.solve(&mut self.rhs, &mut q, &fixed_uv, row_scale.as_deref(), &mut x);
             timings.solve += t.elapsed().as_secs_f64();
             if single_auto_fixed {
                 // Fig. 5: a fixed vertex outside its 1-ring polygon means overlap; move it to the polygon's centre.
@@ -783,75 +768,15 @@ impl Solver {
     }
 }
 
-/// Factors the global matrix with `fixed` held (§4.3): Eq. (6) rows
-/// q_i − Σ_j ω_ij q_j, or the symmetric minimiser of W.
-fn global_phase_for(topo: &Topology, weights: &[f64], twin: &[u32], system: GlobalSystem, fixed: &[u32]) -> Result<GlobalPhase, MeshError> {
-    let n = topo.vertex_count;
-    let mut index = vec![0u32; n];
-    for &f in fixed {
-        index[f as usize] = u32::MAX;
-    }
-    let mut free = Vec::with_capacity(n);
-    for i in 0..n {
-        if index[i] != u32::MAX {
-            index[i] = free.len() as u32;
-            free.push(i as u32);
-        }
-    }
-    let mut triplets = Vec::with_capacity(topo.ring_vertices.len() + n);
-    let mut coupling = Vec::new();
-    for (r, &i) in free.iter().enumerate() {
-        let (a, b) = (topo.ring_offsets[i as usize] as usize, topo.ring_offsets[i as usize + 1] as usize);
-        let mut diag = 0.0;
-        for s in a..b {
-            let j = topo.ring_vertices[s];
-            let w = match system {
-                GlobalSystem::Eq6 => weights[s],
-                // (Auto is resolved in Solver::with_pins before it gets here.)
-                GlobalSystem::Symmetric | GlobalSystem::Auto => weights[s] + weights[twin[s] as usize],
-            };
-            diag += w;
-            if index[j as usize] == u32::MAX {
-                coupling.push((r as u32, j, -w));
-            } else {
-                triplets.push(Triplet::new(r, index[j as usize] as usize, -w));
-            }
-        }
-        triplets.push(Triplet::new(r, r, diag));
-    }
-    let mut factor = match system {
-        GlobalSystem::Eq6 => Factorization::lu(free.len(), &triplets)?,
-        // Negative cotan weights can make the symmetric matrix indefinite: fall back to LU.
-        GlobalSystem::Symmetric | GlobalSystem::Auto => {
-            Factorization::cholesky(free.len(), &triplets).or_else(|_| Factorization::lu(free.len(), &triplets))?
-        }
-    };
-    // πᵀT = 0 with π_f = 1: for the free columns, Aᵀπ' = −(row f of T), one transposed solve.
-    let left_null = if fixed.len() == 1 && system == GlobalSystem::Eq6 {
-        let f = fixed[0] as usize;
-        let mut y = Mat::<f64>::zeros(free.len(), 1);
-        let (a, b) = (topo.ring_offsets[f] as usize, topo.ring_offsets[f + 1] as usize);
-        for s in a..b {
-            let j = topo.ring_vertices[s] as usize;
-            let r = free.binary_search(&(j as u32)).expect("a neighbour of the fixed vertex is free");
-            y[(r, 0)] += weights[s];
-        }
-        factor.solve_transpose_in_place(y.as_mut());
-        let mut pi = vec![0.0; n];
-        pi[f] = 1.0;
-        for (r, &i) in free.iter().enumerate() {
-            pi[i as usize] = y[(r, 0)];
-        }
-        pi.iter().all(|x| x.is_finite()).then_some(pi)
-    } else {
-        None
-    };
-    Ok(GlobalPhase { fixed: fixed.to_vec(), free, coupling, factor, left_null })
-}
-
 /// Fixed vertices of restart `attempt`: the pins, the user's fixed vertex,
 /// or the §4.3 candidates spread over the candidate list.
-fn fixed_set_of(pins: &[Pin], options: &Options, candidates: &[u32], vertex_count: usize, attempt: usize) -> Result<Vec<u32>, MeshError> {
+fn fixed_set_of(
+    pins: &[Pin],
+    options: &SolverOptions,
+    candidates: &[u32],
+    vertex_count: usize,
+    attempt: usize,
+) -> Result<Vec<u32>, MeshError> {
     if !pins.is_empty() {
         return Ok(pins.iter().map(|p| p.0).collect());
     }
@@ -956,45 +881,4 @@ pub fn fixed_vertex_candidates(topo: &Topology, geom: &RingGeometry, defects: &[
     }
     interior.sort_by(|&a, &b| dist[b as usize].total_cmp(&dist[a as usize]));
     interior
-}
-
-/// One-shot ARAP++ (Algorithm 1): per-vertex UVs (V×2) of a disk, or of a
-/// genus-0 mesh with several boundary loops through §4.5
-/// ([`crate::strategies::holes`]); with `options.no_flip`, the flip-free strategy of
-/// [`crate::strategies::noflip`].
-pub fn arappp(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
-    arappp_with_pins(positions, faces, &[], options)
-}
-
-/// One-shot ARAP++ with pinned vertices as hard constraints; the single
-/// entry point that dispatches on the boundary count and `no_flip`.
-pub fn arappp_with_pins(positions: &[[f64; 3]], faces: &[[u32; 3]], pins: &[Pin], options: &Options) -> Result<DiskResult, MeshError> {
-    check_positions(positions)?;
-    let topo = Topology::new(positions.len(), faces)?;
-    arappp_with_topology(positions, faces, topo, pins, options)
-}
-
-/// [`arappp_with_pins`] with the topology of `faces` already built.
-pub(crate) fn arappp_with_topology(
-    positions: &[[f64; 3]],
-    faces: &[[u32; 3]],
-    topo: Topology,
-    pins: &[Pin],
-    options: &Options,
-) -> Result<DiskResult, MeshError> {
-    let loops = topo.boundary_loops.len();
-    if loops > 1 {
-        if let Some(&(vertex, uv)) = pins.first() {
-            let reason = format!(
-                "pins on an island with {loops} boundary loops (§4.5 holes) are not supported here; unwrap() cuts such an island \
-                 open between its holes, or add a seam from each hole to the outer boundary"
-            );
-            return Err(MeshError::InvalidPin { index: 0, vertex, uv, reason });
-        }
-        return crate::strategies::holes::arappp_multi_boundary(positions, faces, options);
-    }
-    if options.no_flip {
-        return crate::strategies::noflip::arappp_no_flip_with_topology(positions, faces, Some(topo), pins, options);
-    }
-    Solver::with_topology(positions, faces, Some(topo), pins, options)?.solve()
 }

@@ -20,9 +20,10 @@
 
 use crate::analysis::overlap::overlaps;
 use crate::error::MeshError;
-use crate::methods::solver::Timings;
+use crate::global::system::Pin;
+use crate::methods::run::Timings;
 use crate::pipeline::options::Options;
-use crate::pipeline::unwrap::{unwrap, IslandReport, Pin, Unwrap};
+use crate::pipeline::unwrap::{unwrap, IslandReport, Unwrap};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::time::Instant;
@@ -385,8 +386,8 @@ fn solve_charts(
     let sub_seams: Vec<[u32; 2]> = seams.iter().copied().filter(|s| edges.contains(&edge_key(s[0], s[1]))).collect();
     let mut opts = options.clone();
     opts.auto_cut = true;
-    if opts.fixed_vertex.is_some_and(|v| !used.get(v as usize).copied().unwrap_or(false)) {
-        opts.fixed_vertex = None;
+    if opts.solver().fixed_vertex.is_some_and(|v| !used.get(v as usize).copied().unwrap_or(false)) {
+        opts.strategy.solver.fixed_vertex = None;
     }
     let result = unwrap(positions, &sub_faces, &sub_seams, &sub_pins, &opts)?;
     let mut reports = result.islands;
@@ -486,7 +487,7 @@ impl Search<'_> {
             let mut next_active = Vec::new();
             let mut refold = Vec::new();
             for report in reports {
-                if self.options.no_flip && folds_but_meets_bound(&report, &self.bound) {
+                if self.options.no_flip() && folds_but_meets_bound(&report, &self.bound) {
                     self.relabel(&report.faces);
                     refold.extend_from_slice(&report.faces);
                 } else {

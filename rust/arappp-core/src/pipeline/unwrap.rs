@@ -29,18 +29,17 @@
 
 use crate::analysis::metrics::{distortion, Metrics};
 use crate::error::MeshError;
+pub use crate::global::system::Pin;
 use crate::mesh::cut::{cut_along_seams, CutMesh};
 use crate::mesh::cutgraph::{auto_cut, hole_cut, CutGraph};
 use crate::mesh::islands::{islands, orientation, Island};
-use crate::methods::solver::{IterationRecord, Timings};
+use crate::methods::run::{IterationRecord, Timings};
 use crate::pipeline::options::Options;
+use crate::strategies::dispatch::{arappp_with_pins, arappp_with_topology};
 
 use crate::mesh::topology::Topology;
 use rayon::prelude::*;
 use std::time::Instant;
-
-/// A pinned vertex and its UV, a hard constraint of the global phase.
-pub type Pin = (u32, [f64; 2]);
 
 /// What happened to one island.
 #[derive(Debug, Clone)]
@@ -140,7 +139,7 @@ pub fn unwrap(
     if positions.is_empty() || faces.is_empty() {
         return Err(MeshError::Empty { vertices: positions.len(), faces: faces.len() });
     }
-    if let Some(v) = options.fixed_vertex.filter(|&v| v as usize >= positions.len()) {
+    if let Some(v) = options.solver().fixed_vertex.filter(|&v| v as usize >= positions.len()) {
         return Err(MeshError::InvalidFixedVertex { vertex: v });
     }
     // Only the range is checked for the whole mesh: a face that repeats a
@@ -473,14 +472,15 @@ fn solve_island(
     let pins: Vec<Pin> = (0..solve_positions.len()).filter_map(|v| pin_uv[input_vertex(v) as usize].map(|uv| (v as u32, uv))).collect();
     report.pins = pins.len();
 
-    let mut island_options = options.clone();
-    island_options.fixed_vertex =
-        options.fixed_vertex.and_then(|fixed| (0..solve_positions.len()).find(|&v| input_vertex(v) == fixed).map(|v| v as u32));
+    // `fixed_vertex` names an input vertex; the island's solver takes its local copy.
+    let mut island_options = options.strategy.clone();
+    island_options.solver.fixed_vertex =
+        options.solver().fixed_vertex.and_then(|fixed| (0..solve_positions.len()).find(|&v| input_vertex(v) == fixed).map(|v| v as u32));
 
     // An island solved as it is reuses its topology; a cut one has new faces.
     let result = match recut {
-        None => crate::methods::solver::arappp_with_topology(&solve_positions, solve_faces, topology, &pins, &island_options),
-        Some(_) => crate::methods::solver::arappp_with_pins(&solve_positions, solve_faces, &pins, &island_options),
+        None => arappp_with_topology(&solve_positions, solve_faces, topology, &pins, &island_options),
+        Some(_) => arappp_with_pins(&solve_positions, solve_faces, &pins, &island_options),
     }
     .map_err(|e| to_input_ids(e, island, to_island))?;
     report.history = result.history.clone();
@@ -488,7 +488,7 @@ fn solve_island(
 
     let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| result.uv[v as usize])).collect();
     let metrics = distortion(&solve_positions, solve_faces, &corner_uv)?;
-    if options.no_flip && !pins.is_empty() {
+    if options.no_flip() && !pins.is_empty() {
         report.pin_flips = metrics.flipped + metrics.degenerate;
     }
     report.metrics = Some(metrics);

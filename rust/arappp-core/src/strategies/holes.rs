@@ -19,11 +19,28 @@ use std::time::Instant;
 
 use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::error::MeshError;
+use crate::injectivity::step::signed_area_min;
 use crate::mesh::topology::{check_positions, Topology};
 use crate::methods::lscm::lscm;
-use crate::methods::solver::{arappp, DiskResult, IterationRecord, Solver, Timings};
-use crate::pipeline::options::{Holes, Options};
-use crate::strategies::noflip::{arappp_no_flip, signed_area_min};
+use crate::methods::run::{DiskResult, IterationRecord, Timings};
+use crate::methods::solver::{Solver, SolverOptions};
+use crate::strategies::disk::arappp_disk;
+use crate::strategies::noflip::arappp_no_flip;
+use crate::strategies::StrategyOptions;
+
+/// How several boundary loops are handled (paper §4.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Holes {
+    /// Approach 2: a virtual node fills every hole, removed afterwards.
+    #[default]
+    VirtualNodes,
+    /// Approach 1: initialise with LSCM, then iterate Eq. (6).
+    LscmInit,
+}
+
+names!(Holes, "holes",
+    "virtual_nodes" => Holes::VirtualNodes,
+    "lscm_init" => Holes::LscmInit);
 
 /// Index into `topology.boundary_loops` of the outer boundary of §4.5: the
 /// longest loop by 3D length (sum of its edge lengths) — the paper's
@@ -164,11 +181,25 @@ impl HoleFilling {
 /// approach 2 ([`arappp_virtual_nodes`]) or approach 1 ([`arappp_lscm_init`])
 /// by `options.holes`. Per-vertex UVs, V×2. With `options.no_flip`, an
 /// approach-1 map that is not flip-free is replaced by approach 2's.
-pub fn arappp_multi_boundary(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
+pub fn arappp_multi_boundary(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    options: &impl AsRef<StrategyOptions>,
+) -> Result<DiskResult, MeshError> {
     check_positions(positions)?;
     let topology = Topology::new(positions.len(), faces)?;
+    arappp_multi_boundary_with_topology(positions, faces, &topology, options.as_ref())
+}
+
+/// [`arappp_multi_boundary`] with the topology of `faces` already built.
+pub(crate) fn arappp_multi_boundary_with_topology(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    options: &StrategyOptions,
+) -> Result<DiskResult, MeshError> {
     if topology.boundary_loops.len() <= 1 {
-        return arappp(positions, faces, options);
+        return arappp_disk(positions, faces, Some(topology.clone()), &[], options);
     }
     topology.require_genus_zero_with_boundary()?;
     match options.holes {
@@ -197,7 +228,13 @@ pub fn arappp_multi_boundary(positions: &[[f64; 3]], faces: &[[u32; 3]], options
 /// With `options.no_flip` the filled disk goes through
 /// [`crate::strategies::noflip::no_flip`] (flip-free on the filled mesh, hence on the
 /// input faces); its history is then only the final map's record.
-pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
+pub fn arappp_virtual_nodes(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    options: &impl AsRef<StrategyOptions>,
+) -> Result<DiskResult, MeshError> {
+    let strategy = options.as_ref();
+    let options = &strategy.solver;
     let start = Instant::now();
     let filled = HoleFilling::new(positions, faces)?;
     let n = filled.original_vertex_count;
@@ -222,7 +259,7 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
     // Spread the restarts over the candidate list, as the disk solver does.
     let step = (candidates.len() / (attempts + 1)).max(1);
 
-    if options.no_flip {
+    if strategy.no_flip {
         // The flip-free strategy on the filled disk, with an input vertex fixed.
         let fixed = match options.fixed_vertex {
             Some(v) => v,
@@ -273,7 +310,7 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
 /// One run of Algorithm 1 on the filled mesh, measured on the input faces:
 /// the step guard of [`Solver::iterate`] sees every iteration's map and
 /// records its metrics (it never shortens a step).
-fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &Options) -> Result<DiskResult, MeshError> {
+fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &SolverOptions) -> Result<DiskResult, MeshError> {
     let (positions, faces) = (filled.original_positions(), filled.original_faces());
     let n = filled.original_vertex_count;
     let start_uv = solver.initial_uv().to_vec();
@@ -311,14 +348,13 @@ fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &Options) -
 /// §4.5 approach 1: the LSCM map ([`crate::methods::lscm::lscm`], automatic pins) as
 /// S*_0, then Eq. (6) iterated on the mesh with its holes open.
 ///
-/// Needs a [`Solver`] that accepts several boundary loops when
-/// `options.holes` is [`Holes::LscmInit`]; until the disk solver does,
-/// this returns its [`MeshError::MultipleBoundaries`].
-pub fn arappp_lscm_init(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
+/// The solver is told to accept the open holes
+/// ([`SolverOptions::open_holes`]).
+pub fn arappp_lscm_init(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &impl AsRef<SolverOptions>) -> Result<DiskResult, MeshError> {
     let start = Instant::now();
     let init = lscm(positions, faces, None)?;
     let init_seconds = start.elapsed().as_secs_f64();
-    let options = options.clone().with_holes(Holes::LscmInit);
+    let options = options.as_ref().clone().with_open_holes(true);
     let mut solver = Solver::new(positions, faces, &options)?.with_initial_map(init.uv)?;
     let mut result = solver.solve()?;
     result.timings.setup += init_seconds;

@@ -13,9 +13,9 @@
 //! surface admit no flip-free map, and the rounds stall.
 
 use crate::error::MeshError;
+use crate::global::system::Pin;
 use crate::injectivity::polish::{polish_symmetric_dirichlet_with_fixed, PolishOptions};
-use crate::pipeline::unwrap::Pin;
-use crate::strategies::noflip::{lerp_map, max_injective_step, signed_area_min};
+use crate::injectivity::step::{lerp_map, max_injective_step, signed_area_min};
 
 /// Rounds of move-then-relax before giving up.
 pub const MAX_ROUNDS: usize = 40;
