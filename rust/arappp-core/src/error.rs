@@ -77,6 +77,10 @@ pub enum MeshError {
 
     #[error("pin {index} (vertex {vertex}, uv {uv:?}) is invalid: {reason}")]
     InvalidPin { index: usize, vertex: u32, uv: [f64; 2], reason: String },
+
+    /// A broken invariant of the core itself, never the input's fault.
+    #[error("internal error in arappp-core ({what}); this is a bug, please report it with the mesh")]
+    Internal { what: String },
 }
 
 impl MeshError {
@@ -108,6 +112,7 @@ impl MeshError {
             ClosedIsland { .. } => "ClosedIsland",
             CutFailed { .. } => "CutFailed",
             InvalidPin { .. } => "InvalidPin",
+            Internal { .. } => "Internal",
         }
     }
 
@@ -135,7 +140,8 @@ impl MeshError {
             | SeamNotAnEdge { .. }
             | ClosedIsland { .. }
             | CutFailed { .. }
-            | InvalidPin { .. } => None,
+            | InvalidPin { .. }
+            | Internal { .. } => None,
         }
     }
 
@@ -164,7 +170,8 @@ impl MeshError {
             | ShapeMismatch(_)
             | Factorization(_)
             | ClosedIsland { .. }
-            | CutFailed { .. } => None,
+            | CutFailed { .. }
+            | Internal { .. } => None,
         }
     }
 
@@ -209,6 +216,7 @@ mod tests {
             ClosedIsland { island: 3, genus: 0, boundaries: 0 },
             CutFailed { island: 3, genus: 1, boundaries: 0, reason: s() },
             InvalidPin { index: 0, vertex: 7, uv: [0.0; 2], reason: s() },
+            Internal { what: s() },
         ];
         for e in &all {
             let debug = format!("{e:?}");

@@ -120,6 +120,27 @@ fn assert_no_leak(pos: &[[f64; 3]], faces: &[[u32; 3]], r: &DiskResult) {
 }
 
 #[test]
+fn errors_on_the_filled_disk_name_input_faces_and_vertices() {
+    use arappp_core::MeshError;
+    let (pos, faces) = grid_with_holes(10, 10, &[[3, 6, 3, 6]], 0.1);
+    let filled = HoleFilling::new(&pos, &faces).unwrap();
+    let (f, n) = (faces.len(), pos.len());
+    // Every fan face is named by the one input face on its rim edge.
+    for fan in f..filled.faces.len() {
+        let e = filled.input_error(MeshError::NoFlipFreeMap { face: Some(fan), reason: "x".into() });
+        let MeshError::NoFlipFreeMap { face: Some(g), .. } = e else { panic!("fan face {fan} lost its face: {e:?}") };
+        let [a, b, c] = filled.faces[fan];
+        assert!(g < f && faces[g].contains(&a) && faces[g].contains(&b), "fan face {fan} named face {g}");
+        assert!(filled.is_virtual(c));
+    }
+    // An input face and a non-virtual vertex keep their ids; a virtual node becomes a vertex of its hole.
+    assert_eq!(filled.input_error(MeshError::NoFlipFreeMap { face: Some(5), reason: "x".into() }).face(), Some(5));
+    assert_eq!(filled.input_error(MeshError::NonFiniteResult { vertex: 7 }).vertex(), Some(7));
+    let v = filled.input_error(MeshError::NonFiniteResult { vertex: n as u32 }).vertex().unwrap();
+    assert!(filled.holes[0].contains(&v), "virtual node named as {v}");
+}
+
+#[test]
 fn hole_filling_makes_a_disk_and_strips_back() {
     let (pos, faces) = grid_with_holes(16, 12, &[[3, 5, 3, 6], [8, 11, 2, 4], [10, 13, 7, 10]], 0.15);
     let topo = Topology::new(pos.len(), &faces).unwrap();

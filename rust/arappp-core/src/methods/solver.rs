@@ -610,29 +610,18 @@ impl Solver {
         let start = self.init_uv.clone();
         let iterations = if self.options.stretch_theta.is_some() { 1 } else { self.options.max_iterations };
         let theta = self.options.stretch_theta;
-        let mut best: Option<DiskResult> = None;
         let attempts = if self.pins.is_empty() && self.options.fixed_vertex.is_none() { self.options.max_restarts + 1 } else { 1 };
-        let mut total = Timings::default();
-        for attempt in 0..attempts {
+        let candidates = self.candidates.len();
+        let (mut best, total) = best_of_restarts(attempts, candidates, |attempt| {
             if attempt > 0 {
-                let step = (self.candidates.len() / (attempts + 1)).max(1);
-                if attempt * step >= self.candidates.len() {
-                    break;
-                }
                 self.global = None;
             }
             let fixed = self.fixed_set(attempt)?;
             if self.global.as_ref().map(|g| g.fixed != fixed).unwrap_or(true) {
                 self.global = None;
             }
-            let mut run = self.iterate_with_fixed(&fixed, &start, iterations, theta, None)?;
-            run.restarts = attempt;
-            total.add(&run.timings);
-            if keep_better_run(&mut best, run) {
-                break;
-            }
-        }
-        let mut best = best.ok_or(MeshError::InvalidFixedVertex { vertex: u32::MAX })?;
+            self.iterate_with_fixed(&fixed, &start, iterations, theta, None)
+        })?;
         best.timings = total;
         best.timings.setup = self.setup_seconds;
         best.timings.start_map = self.start_map_seconds;
@@ -660,7 +649,8 @@ impl Solver {
         self.iterate_with_fixed(&fixed, start, max_iterations, theta, guard)
     }
 
-    fn iterate_with_fixed(
+    /// [`Solver::iterate`] with `fixed` held instead of the §4.3 choice (the restarts pick it).
+    pub(crate) fn iterate_with_fixed(
         &mut self,
         fixed: &[u32],
         start: &[[f64; 2]],
@@ -791,18 +781,34 @@ fn fixed_set_of(
     Ok(vec![candidates[(attempt * step).min(candidates.len() - 1)]])
 }
 
-/// The §4.3 restart rule: keeps `run` if it beats `best` (fewest flipped
-/// faces, then lowest area distortion). Returns true once the kept run is
-/// flip-free, when restarting can stop.
-pub(crate) fn keep_better_run(best: &mut Option<DiskResult>, run: DiskResult) -> bool {
-    let better = match best.as_ref() {
-        None => true,
-        Some(b) => (run.metrics.flipped, run.metrics.area) < (b.metrics.flipped, b.metrics.area),
-    };
-    if better {
-        *best = Some(run);
+/// The §4.3 restarts, for every caller that restarts: `run(attempt)` for
+/// attempt 0, then for attempts 1.. up to `attempts` while flips remain and
+/// the attempts still fit the `candidates` fixed-vertex candidates spread over
+/// them (attempt k takes candidate k·step). Keeps the best run (fewest flipped
+/// faces, then lowest area distortion), its `restarts` set to its attempt;
+/// returns it with the timings of all runs summed.
+pub(crate) fn best_of_restarts(
+    attempts: usize,
+    candidates: usize,
+    mut run: impl FnMut(usize) -> Result<DiskResult, MeshError>,
+) -> Result<(DiskResult, Timings), MeshError> {
+    let step = (candidates / (attempts + 1)).max(1);
+    let mut total = Timings::default();
+    let mut best = run(0)?;
+    best.restarts = 0;
+    total.add(&best.timings);
+    for attempt in 1..attempts {
+        if best.metrics.flipped == 0 || attempt * step >= candidates {
+            break;
+        }
+        let mut next = run(attempt)?;
+        next.restarts = attempt;
+        total.add(&next.timings);
+        if (next.metrics.flipped, next.metrics.area) < (best.metrics.flipped, best.metrics.area) {
+            best = next;
+        }
     }
-    best.as_ref().is_some_and(|b| b.metrics.flipped == 0)
+    Ok((best, total))
 }
 
 /// Slot (j → i) for every slot (i → j). Every interior edge has both; a

@@ -518,7 +518,8 @@ fn to_input_ids(e: MeshError, island: &Island, to_island: Option<&[u32]>) -> Mes
         NonOrientable { face } => NonOrientable { face: f(face) },
         InvalidFixedVertex { vertex } => InvalidFixedVertex { vertex: v(vertex) },
         NonFiniteResult { vertex } => NonFiniteResult { vertex: v(vertex) },
-        NoFlipFreeMap { face, reason } => NoFlipFreeMap { face: face.map(f), reason },
+        // A face the island does not have is no input face to name.
+        NoFlipFreeMap { face, reason } => NoFlipFreeMap { face: face.and_then(|x| island.face_ids.get(x).map(|&g| g as usize)), reason },
         IndexOutOfRange { face, index, vertex_count } => IndexOutOfRange { face: f(face), index, vertex_count },
         NonFiniteCoordinate { vertex, position } => NonFiniteCoordinate { vertex: v(vertex as u32) as usize, position },
         SeamNotAnEdge { a, b } => SeamNotAnEdge { a: v(a), b: v(b) },
@@ -531,6 +532,7 @@ fn to_input_ids(e: MeshError, island: &Island, to_island: Option<&[u32]>) -> Mes
         | NotADisk { .. }
         | InvalidOption(_)
         | ShapeMismatch(_)
+        | Internal { .. }
         | Factorization(_)
         | ClosedIsland { .. }
         | CutFailed { .. }) => e,

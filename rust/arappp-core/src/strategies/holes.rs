@@ -22,10 +22,10 @@ use crate::error::MeshError;
 use crate::injectivity::step::signed_area_min;
 use crate::mesh::topology::{check_positions, Topology};
 use crate::methods::lscm::lscm;
-use crate::methods::run::{DiskResult, IterationRecord, Timings};
-use crate::methods::solver::{Solver, SolverOptions};
+use crate::methods::run::{DiskResult, IterationRecord};
+use crate::methods::solver::{best_of_restarts, Solver, SolverOptions};
 use crate::strategies::disk::arappp_disk;
-use crate::strategies::noflip::arappp_no_flip;
+use crate::strategies::noflip::arappp_no_flip_with_topology;
 use crate::strategies::StrategyOptions;
 
 /// How several boundary loops are handled (paper §4.5).
@@ -120,6 +120,11 @@ impl HoleFilling {
 
     /// As [`HoleFilling::new`] with the topology already validated.
     pub fn from_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology) -> Result<HoleFilling, MeshError> {
+        Self::fill(positions, faces, topology).map(|(filled, _)| filled)
+    }
+
+    /// [`HoleFilling::from_topology`] and the topology of the filled disk.
+    pub(crate) fn fill(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology) -> Result<(HoleFilling, Topology), MeshError> {
         let outer = outer_boundary(positions, topology);
         let (n, f) = (positions.len(), faces.len());
         let mut filled_positions = positions.to_vec();
@@ -145,8 +150,27 @@ impl HoleFilling {
             holes,
         };
         // The fan must make a disk; anything else is a bug here, not bad input.
-        Topology::new(filled.positions.len(), &filled.faces)?.require_disk()?;
-        Ok(filled)
+        let filled_topology = Topology::new(filled.positions.len(), &filled.faces)?;
+        filled_topology.require_disk()?;
+        Ok((filled, filled_topology))
+    }
+
+    /// An error of the filled disk named in the input's ids: a fan face by
+    /// the input face on its rim edge, a virtual node by the first vertex of
+    /// its hole.
+    pub fn input_error(&self, e: MeshError) -> MeshError {
+        match e {
+            MeshError::NoFlipFreeMap { face: Some(f), reason } if f >= self.original_face_count => {
+                let [a, b, _] = self.faces[f];
+                let face = self.original_faces().iter().position(|g| g.contains(&a) && g.contains(&b));
+                MeshError::NoFlipFreeMap { face, reason }
+            }
+            MeshError::NonFiniteResult { vertex } if self.is_virtual(vertex) => {
+                let hole = &self.holes[vertex as usize - self.original_vertex_count];
+                MeshError::NonFiniteResult { vertex: hole[0] }
+            }
+            e => e,
+        }
     }
 
     /// Number of virtual nodes.
@@ -203,12 +227,14 @@ pub(crate) fn arappp_multi_boundary_with_topology(
     }
     topology.require_genus_zero_with_boundary()?;
     match options.holes {
-        Holes::VirtualNodes => arappp_virtual_nodes(positions, faces, options),
+        Holes::VirtualNodes => virtual_nodes_with_topology(positions, faces, topology, options),
         // Found by fuzzing: approach 1 ignored `no_flip` (an open tube came back
         // with folded faces). Its LSCM start has no flip-free guarantee, the
         // filled disk of approach 2 has one: fall back to it when needed.
         Holes::LscmInit => match arappp_lscm_init(positions, faces, options) {
-            Ok(run) if options.no_flip && !(signed_area_min(faces, &run.uv) > 0.0) => arappp_virtual_nodes(positions, faces, options),
+            Ok(run) if options.no_flip && !(signed_area_min(faces, &run.uv) > 0.0) => {
+                virtual_nodes_with_topology(positions, faces, topology, options)
+            }
             other => other,
         },
     }
@@ -233,20 +259,34 @@ pub fn arappp_virtual_nodes(
     faces: &[[u32; 3]],
     options: &impl AsRef<StrategyOptions>,
 ) -> Result<DiskResult, MeshError> {
-    let strategy = options.as_ref();
+    check_positions(positions)?;
+    let topology = Topology::new(positions.len(), faces)?;
+    topology.require_genus_zero_with_boundary()?;
+    virtual_nodes_with_topology(positions, faces, &topology, options.as_ref())
+}
+
+/// [`arappp_virtual_nodes`] with the topology of `faces` already built and
+/// validated: the filled disk's topology is then built once, and every
+/// restart reuses the one solver.
+fn virtual_nodes_with_topology(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    strategy: &StrategyOptions,
+) -> Result<DiskResult, MeshError> {
     let options = &strategy.solver;
     let start = Instant::now();
-    let filled = HoleFilling::new(positions, faces)?;
+    let (filled, filled_topology) = HoleFilling::fill(positions, faces, topology)?;
     let n = filled.original_vertex_count;
-    let mut probe = Some(Solver::new(&filled.positions, &filled.faces, options)?);
-    let mut setup = start.elapsed().as_secs_f64();
+    let flip_free_topology = strategy.no_flip.then(|| filled_topology.clone());
+    let mut solver = Solver::with_topology(&filled.positions, &filled.faces, Some(filled_topology), &[], options)?;
+    let setup = start.elapsed().as_secs_f64();
 
     let (candidates, attempts): (Vec<u32>, usize) = match options.fixed_vertex {
         Some(v) if (v as usize) < n => (vec![v], 1),
         Some(v) => return Err(MeshError::InvalidFixedVertex { vertex: v }),
         None => {
-            let c: Vec<u32> =
-                probe.as_ref().expect("probe").fixed_vertex_candidates().iter().copied().filter(|&v| !filled.is_virtual(v)).collect();
+            let c: Vec<u32> = solver.fixed_vertex_candidates().iter().copied().filter(|&v| !filled.is_virtual(v)).collect();
             if c.is_empty() {
                 // Every interior candidate was virtual: fall back to any input vertex.
                 (vec![0], 1)
@@ -255,9 +295,6 @@ pub fn arappp_virtual_nodes(
             }
         }
     };
-    let probe_first = probe.as_ref().expect("probe").fixed_vertex_candidates().first().copied();
-    // Spread the restarts over the candidate list, as the disk solver does.
-    let step = (candidates.len() / (attempts + 1)).max(1);
 
     if strategy.no_flip {
         // The flip-free strategy on the filled disk, with an input vertex fixed.
@@ -265,8 +302,15 @@ pub fn arappp_virtual_nodes(
             Some(v) => v,
             None => candidates[0],
         };
-        drop(probe);
-        let r = arappp_no_flip(&filled.positions, &filled.faces, &[], &options.clone().with_fixed_vertex(Some(fixed)))?;
+        drop(solver);
+        let r = arappp_no_flip_with_topology(
+            &filled.positions,
+            &filled.faces,
+            flip_free_topology,
+            &[],
+            &options.clone().with_fixed_vertex(Some(fixed)),
+        )
+        .map_err(|e| filled.input_error(e))?;
         let uv = filled.strip_uv(&r.uv);
         let metrics = distortion_per_vertex(filled.original_positions(), filled.original_faces(), &uv)?;
         // Its history is measured on the filled faces and cannot be re-measured:
@@ -279,28 +323,12 @@ pub fn arappp_virtual_nodes(
         return Ok(DiskResult { uv, metrics, history, fixed_vertex: fixed, restarts: r.restarts, timings });
     }
 
-    let mut best: Option<DiskResult> = None;
-    let mut total = Timings::default();
-    for attempt in 0..attempts {
-        if attempt * step >= candidates.len() {
-            break;
-        }
-        let fixed = candidates[attempt * step];
-        let t = Instant::now();
-        let mut solver = match probe.take() {
-            // The probe already fixes `fixed` (its own first choice, or the user's).
-            Some(p) if options.fixed_vertex.is_some() || probe_first == Some(fixed) => p,
-            _ => Solver::new(&filled.positions, &filled.faces, &options.clone().with_fixed_vertex(Some(fixed)))?,
-        };
-        setup += t.elapsed().as_secs_f64();
-        let mut run = run_on_filled(&mut solver, &filled, options)?;
-        run.restarts = attempt;
-        total.add(&run.timings);
-        if crate::methods::solver::keep_better_run(&mut best, run) {
-            break;
-        }
-    }
-    let mut best = best.ok_or(MeshError::InvalidFixedVertex { vertex: u32::MAX })?;
+    // The disk solver's restarts, over the input vertices among its candidates;
+    // a fixed set is one refactorization of the kept solver.
+    let step = (candidates.len() / (attempts + 1)).max(1);
+    let (mut best, mut total) = best_of_restarts(attempts, candidates.len(), |attempt| {
+        run_on_filled(&mut solver, &filled, candidates[attempt * step], options).map_err(|e| filled.input_error(e))
+    })?;
     total.setup = setup;
     total.total = start.elapsed().as_secs_f64();
     best.timings = total;
@@ -310,7 +338,7 @@ pub fn arappp_virtual_nodes(
 /// One run of Algorithm 1 on the filled mesh, measured on the input faces:
 /// the step guard of [`Solver::iterate`] sees every iteration's map and
 /// records its metrics (it never shortens a step).
-fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &SolverOptions) -> Result<DiskResult, MeshError> {
+fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, fixed: u32, options: &SolverOptions) -> Result<DiskResult, MeshError> {
     let (positions, faces) = (filled.original_positions(), filled.original_faces());
     let n = filled.original_vertex_count;
     let start_uv = solver.initial_uv().to_vec();
@@ -322,14 +350,12 @@ fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &SolverOpti
     };
     // §4.6: the stretch operator takes a single step.
     let iterations = if options.stretch_theta.is_some() { 1 } else { options.max_iterations };
-    let run = solver.iterate(&start_uv, iterations, options.stretch_theta, Some(&guard))?;
+    let run = solver.iterate_with_fixed(&[fixed], &start_uv, iterations, options.stretch_theta, Some(&guard))?;
     let measured = measured.into_inner().expect("metrics buffer");
     if measured.len() + 1 != run.history.len() {
-        return Err(MeshError::ShapeMismatch(format!(
-            "the solver recorded {} iterations but took {} steps",
-            run.history.len().saturating_sub(1),
-            measured.len()
-        )));
+        return Err(MeshError::Internal {
+            what: format!("the solver recorded {} iterations but took {} steps", run.history.len().saturating_sub(1), measured.len()),
+        });
     }
     let mut history = Vec::with_capacity(run.history.len());
     history.push(IterationRecord {
