@@ -3,6 +3,7 @@
 
 use crate::error::MeshError;
 use crate::mesh::geometry::{area_3d, signed_area_2d};
+use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
 /// A UV triangle whose |area| is at most this fraction of the mean UV
@@ -50,24 +51,24 @@ pub struct Metrics {
 /// Unsigned angle between vectors (robust for short and parallel vectors).
 #[inline]
 fn angle3(u: [f64; 3], v: [f64; 3]) -> f64 {
-    let c = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
-    let s = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
-    s.atan2(u[0] * v[0] + u[1] * v[1] + u[2] * v[2])
+    let (u, v) = (DVec3::from_array(u), DVec3::from_array(v));
+    u.cross(v).length().atan2(u.dot(v))
 }
 
 #[inline]
 fn angle2(u: [f64; 2], v: [f64; 2]) -> f64 {
-    (u[0] * v[1] - u[1] * v[0]).abs().atan2(u[0] * v[0] + u[1] * v[1])
+    let (u, v) = (DVec2::from_array(u), DVec2::from_array(v));
+    u.perp_dot(v).abs().atan2(u.dot(v))
 }
 
 #[inline]
 fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    (DVec3::from_array(a) - DVec3::from_array(b)).to_array()
 }
 
 #[inline]
 fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
+    (DVec2::from_array(a) - DVec2::from_array(b)).to_array()
 }
 
 /// Per-face quantities: (Σ|θ−φ| over 3 corners, signed UV area, L²(T)²), from

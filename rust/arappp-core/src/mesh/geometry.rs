@@ -5,6 +5,8 @@
 //! so the core works on corner-indexed edge lengths rather than positions:
 //! `lengths[f][c]` is the length of the edge of face `f` opposite corner `c`.
 
+use glam::{DVec2, DVec3};
+
 /// Relative margin δ of [`mollify`]: every triangle is made to satisfy
 /// `l_a + l_b ≥ l_c + δ·mean_edge_length`. Small enough that meshes without
 /// degenerate triangles are untouched (ε = 0), large enough to keep angles
@@ -24,7 +26,7 @@ pub fn corner_lengths(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[f64; 3
 
 #[inline]
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    DVec3::from_array(a).distance(DVec3::from_array(b))
 }
 
 /// Intrinsic mollification (Sharp and Crane 2020, "A Laplacian for
@@ -83,16 +85,15 @@ pub fn triangle_area(l: [f64; 3]) -> f64 {
 /// Area of a 3D triangle.
 #[inline]
 pub fn area_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
-    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
-    0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+    let a = DVec3::from_array(a);
+    0.5 * (DVec3::from_array(b) - a).cross(DVec3::from_array(c) - a).length()
 }
 
 /// Signed area of a 2D triangle (positive when counter-clockwise).
 #[inline]
 pub fn signed_area_2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]))
+    let a = DVec2::from_array(a);
+    0.5 * (DVec2::from_array(b) - a).perp_dot(DVec2::from_array(c) - a)
 }
 
 /// Angle defect 2π − Σ angles of every interior vertex (0 on the boundary),
