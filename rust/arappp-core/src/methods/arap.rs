@@ -46,6 +46,7 @@ use crate::methods::init::initial_map;
 use crate::methods::lscm::{lscm, DEGENERATE_SPRING};
 use crate::methods::run::{DiskResult, IterationRecord, Timings};
 use crate::methods::solver::SolverOptions;
+use glam::{DMat2, DVec2};
 
 /// Cotangent weights of every flattened triangle (F×3): entry `i` is the
 /// cotangent of the angle at corner `i+2`, opposite the edge `(i, i+1)` —
@@ -408,11 +409,12 @@ pub fn arap(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &impl AsRef<Sol
 }
 
 fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    [a[0] - b[0], a[1] - b[1]]
+    (DVec2::from_array(a) - DVec2::from_array(b)).to_array()
 }
 fn dot2(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[0] + a[1] * b[1]
+    DVec2::from_array(a).dot(DVec2::from_array(b))
 }
+/// `m` (rows) times `v`.
 fn mat_vec(m: [[f64; 2]; 2], v: [f64; 2]) -> [f64; 2] {
-    [m[0][0] * v[0] + m[0][1] * v[1], m[1][0] * v[0] + m[1][1] * v[1]]
+    DMat2::from_cols_array_2d(&m).transpose().mul_vec2(DVec2::from_array(v)).to_array()
 }

@@ -8,6 +8,7 @@ use crate::global::factor::Factorization;
 use crate::mesh::topology::Topology;
 use faer::sparse::Triplet;
 use faer::Mat;
+use glam::DVec3;
 use std::f64::consts::PI;
 
 /// The start S*_0 of Algorithm 1.
@@ -82,10 +83,7 @@ fn convex_combination_map(
     let n = topo.vertex_count;
     let mut uv = vec![[0.0; 2]; n];
     let mut fixed = vec![false; n];
-    let chord = |a: u32, b: u32| {
-        let (p, q) = (positions[a as usize], positions[b as usize]);
-        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-    };
+    let chord = |a: u32, b: u32| DVec3::from_array(positions[a as usize]).distance(DVec3::from_array(positions[b as usize]));
     let m = outer.len();
     let lens: Vec<f64> = (0..m).map(|k| chord(outer[k], outer[(k + 1) % m])).collect();
     let total: f64 = lens.iter().sum();

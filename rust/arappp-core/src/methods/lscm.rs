@@ -43,6 +43,7 @@ use crate::error::MeshError;
 use crate::local::flatten::{is_degenerate_triangle, triangle_flattening};
 use crate::mesh::topology::{check_positions, Topology};
 use crate::methods::run::Timings;
+use glam::DVec3;
 
 /// Weight of the springs that replace the conformal residual of a
 /// degenerate triangle (dimensionless, like the residual's 6×6 block of a
@@ -350,9 +351,9 @@ fn residual_normal_block(rows: &[[f64; 6]; 2], z: &[[f64; 2]; 3]) -> [[f64; 6]; 
 }
 
 fn distance_squared(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (0..3).map(|i| (a[i] - b[i]) * (a[i] - b[i])).sum()
+    DVec3::from_array(a).distance_squared(DVec3::from_array(b))
 }
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    distance_squared(a, b).sqrt()
+    DVec3::from_array(a).distance(DVec3::from_array(b))
 }

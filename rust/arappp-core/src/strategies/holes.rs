@@ -27,6 +27,7 @@ use crate::methods::solver::{best_of_restarts, Solver, SolverOptions};
 use crate::strategies::disk::arappp_disk;
 use crate::strategies::noflip::arappp_no_flip_with_topology;
 use crate::strategies::StrategyOptions;
+use glam::DVec3;
 
 /// How several boundary loops are handled (paper §4.5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -389,5 +390,5 @@ pub fn arappp_lscm_init(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &im
 }
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    DVec3::from_array(a).distance(DVec3::from_array(b))
 }
