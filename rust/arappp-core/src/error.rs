@@ -177,9 +177,32 @@ impl MeshError {
 
     /// The island the error names, if it names one.
     pub fn island(&self) -> Option<usize> {
+        use MeshError::*;
         match self {
-            MeshError::ClosedIsland { island, .. } | MeshError::CutFailed { island, .. } => Some(*island),
-            _ => None,
+            ClosedIsland { island, .. } | CutFailed { island, .. } => Some(*island),
+            Empty { .. }
+            | IndexOutOfRange { .. }
+            | NonFiniteCoordinate { .. }
+            | RepeatedVertexInFace { .. }
+            | DuplicateFace { .. }
+            | NonManifoldEdge { .. }
+            | InconsistentOrientation { .. }
+            | NonManifoldVertex { .. }
+            | UnreferencedVertex { .. }
+            | ClosedMesh { .. }
+            | MultipleComponents { .. }
+            | MultipleBoundaries { .. }
+            | NotADisk { .. }
+            | NonOrientable { .. }
+            | InvalidFixedVertex { .. }
+            | NoFlipFreeMap { .. }
+            | InvalidOption(_)
+            | ShapeMismatch(_)
+            | Factorization(_)
+            | NonFiniteResult { .. }
+            | SeamNotAnEdge { .. }
+            | InvalidPin { .. }
+            | Internal { .. } => None,
         }
     }
 }
