@@ -26,7 +26,7 @@ pub enum InitialMap {
     /// Floater's map, Floater's map otherwise: the start stays flip-free
     /// (the no-flip strategy relies on that) and near-developable islands
     /// start near their solution (the planar disk: 0/0 after 1 iteration).
-    /// Islands above [`LARGE_ISLAND_FACES`] faces take
+    /// Islands above [`LARGE_ISLAND_FACES`](crate::global::system::LARGE_ISLAND_FACES) faces take
     /// [`InitialMap::ShapePreservingSymmetric`]: there the LSCM solve costs
     /// more than it gives (a smooth 1M-face bump: +5 s, final area distortion
     /// changed by < 1e-4), and the islands that gain most from LSCM (an

@@ -12,7 +12,7 @@ pub use crate::local::weights::{Weights, INTRINSIC_LAMBDA};
 pub use crate::methods::init::InitialMap;
 pub use crate::strategies::holes::Holes;
 
-/// Options of [`crate::unwrap`], [`crate::arappp`] and every stage below them:
+/// Options of [`crate::unwrap()`], [`crate::arappp`] and every stage below them:
 /// [`SolverOptions`] for Algorithm 1, inside [`StrategyOptions`] for the
 /// strategy of each island, plus the automatic cut of the pipeline.
 #[derive(Debug, Clone, PartialEq, Default)]

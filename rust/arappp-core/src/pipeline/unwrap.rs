@@ -6,7 +6,7 @@
 //! each), [`cut_along_seams`], split into [`islands`], then per island (in parallel, each failure contained):
 //! orientation check, [`Topology::new`], automatic cut of closed and
 //! higher-genus islands ([`auto_cut`]) or a [`MeshError::ClosedIsland`]
-//! naming it, pins, and ARAP++ ([`crate::methods::solver::arappp`], which dispatches
+//! naming it, pins, and ARAP++ ([`crate::strategies::dispatch::arappp`], which dispatches
 //! genus-0 islands with several boundary loops to §4.5).
 //!
 //! Conventions:

@@ -202,7 +202,7 @@ impl HoleFilling {
 }
 
 /// ARAP++ on a genus-0 mesh with any number of boundary loops (§4.5): one
-/// loop is the disk case ([`crate::methods::solver::arappp`]); several go to
+/// loop is the disk case ([`crate::strategies::dispatch::arappp`]); several go to
 /// approach 2 ([`arappp_virtual_nodes`]) or approach 1 ([`arappp_lscm_init`])
 /// by `options.holes`. Per-vertex UVs, V×2. With `options.no_flip`, an
 /// approach-1 map that is not flip-free is replaced by approach 2's.
