@@ -77,6 +77,10 @@ pub enum MeshError {
 
     #[error("pin {index} (vertex {vertex}, uv {uv:?}) is invalid: {reason}")]
     InvalidPin { index: usize, vertex: u32, uv: [f64; 2], reason: String },
+
+    /// A broken invariant of the core itself, never the input's fault.
+    #[error("internal error in arappp-core ({what}); this is a bug, please report it with the mesh")]
+    Internal { what: String },
 }
 
 impl MeshError {
@@ -108,6 +112,7 @@ impl MeshError {
             ClosedIsland { .. } => "ClosedIsland",
             CutFailed { .. } => "CutFailed",
             InvalidPin { .. } => "InvalidPin",
+            Internal { .. } => "Internal",
         }
     }
 
@@ -135,7 +140,8 @@ impl MeshError {
             | SeamNotAnEdge { .. }
             | ClosedIsland { .. }
             | CutFailed { .. }
-            | InvalidPin { .. } => None,
+            | InvalidPin { .. }
+            | Internal { .. } => None,
         }
     }
 
@@ -164,7 +170,8 @@ impl MeshError {
             | ShapeMismatch(_)
             | Factorization(_)
             | ClosedIsland { .. }
-            | CutFailed { .. } => None,
+            | CutFailed { .. }
+            | Internal { .. } => None,
         }
     }
 
@@ -210,15 +217,39 @@ impl MeshError {
             | NotADisk { .. }
             | InvalidOption(_)
             | ShapeMismatch(_)
+            | Internal { .. }
             | Factorization(_)) => e,
         }
     }
 
     /// The island the error names, if it names one.
     pub fn island(&self) -> Option<usize> {
+        use MeshError::*;
         match self {
-            MeshError::ClosedIsland { island, .. } | MeshError::CutFailed { island, .. } => Some(*island),
-            _ => None,
+            ClosedIsland { island, .. } | CutFailed { island, .. } => Some(*island),
+            Empty { .. }
+            | IndexOutOfRange { .. }
+            | NonFiniteCoordinate { .. }
+            | RepeatedVertexInFace { .. }
+            | DuplicateFace { .. }
+            | NonManifoldEdge { .. }
+            | InconsistentOrientation { .. }
+            | NonManifoldVertex { .. }
+            | UnreferencedVertex { .. }
+            | ClosedMesh { .. }
+            | MultipleComponents { .. }
+            | MultipleBoundaries { .. }
+            | NotADisk { .. }
+            | NonOrientable { .. }
+            | InvalidFixedVertex { .. }
+            | NoFlipFreeMap { .. }
+            | InvalidOption(_)
+            | ShapeMismatch(_)
+            | Factorization(_)
+            | NonFiniteResult { .. }
+            | SeamNotAnEdge { .. }
+            | InvalidPin { .. }
+            | Internal { .. } => None,
         }
     }
 }
@@ -255,6 +286,7 @@ mod tests {
             ClosedIsland { island: 3, genus: 0, boundaries: 0 },
             CutFailed { island: 3, genus: 1, boundaries: 0, reason: s() },
             InvalidPin { index: 0, vertex: 7, uv: [0.0; 2], reason: s() },
+            Internal { what: s() },
         ];
         for e in &all {
             let debug = format!("{e:?}");

@@ -4,11 +4,46 @@
 //! bijection (Tutte 1963, Floater 2003), which makes it the flip-free start.
 
 use crate::error::MeshError;
-use crate::factor::Factorization;
-use crate::topology::Topology;
+use crate::global::factor::Factorization;
+use crate::mesh::topology::Topology;
 use faer::sparse::Triplet;
 use faer::Mat;
+use glam::DVec3;
 use std::f64::consts::PI;
+
+/// The start S*_0 of Algorithm 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum InitialMap {
+    /// §4.2: Floater's shape-preserving map with the boundary on a circle.
+    /// Flip-free by Tutte's theorem, but far from a nearly developable
+    /// patch's shape, from which local/global iterations converge slowly
+    /// (a planar notched disk: angle/area 0.067/0.101 after 5 iterations).
+    ShapePreserving,
+    /// LSCM (Lévy et al. 2002), free boundary. Exact on developable patches,
+    /// but may fold (three_peaks: 30 flipped faces).
+    Lscm,
+    /// LSCM when it is flip-free and its area distortion is below that of
+    /// Floater's map, Floater's map otherwise: the start stays flip-free
+    /// (the no-flip strategy relies on that) and near-developable islands
+    /// start near their solution (the planar disk: 0/0 after 1 iteration).
+    /// Islands above [`LARGE_ISLAND_FACES`](crate::global::system::LARGE_ISLAND_FACES) faces take
+    /// [`InitialMap::ShapePreservingSymmetric`]: there the LSCM solve costs
+    /// more than it gives (a smooth 1M-face bump: +5 s, final area distortion
+    /// changed by < 1e-4), and the islands that gain most from LSCM (an
+    /// artist's small, nearly flat seam islands) are far smaller.
+    Auto,
+    /// Floater's shape-preserving weights made symmetric, (ω_ij + ω_ji)/2,
+    /// boundary on the same circle. Still a convex combination with positive
+    /// weights, so still a bijection (Floater 2003) — one sparse Cholesky
+    /// instead of the LU of Floater's own non-symmetric system.
+    ShapePreservingSymmetric,
+}
+
+names!(InitialMap, "initial map",
+    "shape_preserving" => InitialMap::ShapePreserving,
+    "lscm" => InitialMap::Lscm,
+    "auto" => InitialMap::Auto,
+    "shape_preserving_symmetric" => InitialMap::ShapePreservingSymmetric);
 
 /// Per-vertex UVs (V×2) of the initial map.
 ///
@@ -48,10 +83,7 @@ fn convex_combination_map(
     let n = topo.vertex_count;
     let mut uv = vec![[0.0; 2]; n];
     let mut fixed = vec![false; n];
-    let chord = |a: u32, b: u32| {
-        let (p, q) = (positions[a as usize], positions[b as usize]);
-        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-    };
+    let chord = |a: u32, b: u32| DVec3::from_array(positions[a as usize]).distance(DVec3::from_array(positions[b as usize]));
     let m = outer.len();
     let lens: Vec<f64> = (0..m).map(|k| chord(outer[k], outer[(k + 1) % m])).collect();
     let total: f64 = lens.iter().sum();

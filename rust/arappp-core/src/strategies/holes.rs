@@ -4,26 +4,44 @@
 //! * Approach 2, the default ([`Holes::VirtualNodes`], [`arappp_virtual_nodes`]):
 //!   the longest loop is the outer boundary; every other loop is a hole,
 //!   filled by a virtual node fanned to it (Step 1, [`HoleFilling`]); Algorithm 1
-//!   runs on the resulting disk (Step 2, [`crate::solver::Solver`]); the
+//!   runs on the resulting disk (Step 2, [`crate::methods::solver::Solver`]); the
 //!   virtual nodes and their triangles are removed (Step 3,
 //!   [`HoleFilling::strip_uv`]). Nothing of them is in the result: UVs are
 //!   V×2 for the input's V, metrics are over the input faces, the fixed
 //!   vertex is an input vertex.
 //! * Approach 1 ([`Holes::LscmInit`], [`arappp_lscm_init`]): LSCM initial map
-//!   ([`crate::lscm`]), then Eq. (6) iterated on the mesh as it is.
+//!   ([`crate::methods::lscm`]), then Eq. (6) iterated on the mesh as it is.
 //!
 //! [`arappp_multi_boundary`] dispatches on the loop count and `options.holes`.
 
 use std::sync::Mutex;
 use std::time::Instant;
 
+use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::error::MeshError;
-use crate::lscm::lscm;
-use crate::metrics::{distortion_per_vertex, Metrics};
-use crate::noflip::{arappp_no_flip, signed_area_min};
-use crate::options::{Holes, Options};
-use crate::solver::{arappp, DiskResult, IterationRecord, Solver, Timings};
-use crate::topology::{check_positions, Topology};
+use crate::injectivity::step::signed_area_min;
+use crate::mesh::topology::{check_positions, Topology};
+use crate::methods::lscm::lscm;
+use crate::methods::run::{DiskResult, IterationRecord};
+use crate::methods::solver::{best_of_restarts, Solver, SolverOptions};
+use crate::strategies::disk::arappp_disk;
+use crate::strategies::noflip::arappp_no_flip_with_topology;
+use crate::strategies::StrategyOptions;
+use glam::DVec3;
+
+/// How several boundary loops are handled (paper §4.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Holes {
+    /// Approach 2: a virtual node fills every hole, removed afterwards.
+    #[default]
+    VirtualNodes,
+    /// Approach 1: initialise with LSCM, then iterate Eq. (6).
+    LscmInit,
+}
+
+names!(Holes, "holes",
+    "virtual_nodes" => Holes::VirtualNodes,
+    "lscm_init" => Holes::LscmInit);
 
 /// Index into `topology.boundary_loops` of the outer boundary of §4.5: the
 /// longest loop by 3D length (sum of its edge lengths) — the paper's
@@ -103,6 +121,11 @@ impl HoleFilling {
 
     /// As [`HoleFilling::new`] with the topology already validated.
     pub fn from_topology(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology) -> Result<HoleFilling, MeshError> {
+        Self::fill(positions, faces, topology).map(|(filled, _)| filled)
+    }
+
+    /// [`HoleFilling::from_topology`] and the topology of the filled disk.
+    pub(crate) fn fill(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology) -> Result<(HoleFilling, Topology), MeshError> {
         let outer = outer_boundary(positions, topology);
         let (n, f) = (positions.len(), faces.len());
         let mut filled_positions = positions.to_vec();
@@ -128,8 +151,27 @@ impl HoleFilling {
             holes,
         };
         // The fan must make a disk; anything else is a bug here, not bad input.
-        Topology::new(filled.positions.len(), &filled.faces)?.require_disk()?;
-        Ok(filled)
+        let filled_topology = Topology::new(filled.positions.len(), &filled.faces)?;
+        filled_topology.require_disk()?;
+        Ok((filled, filled_topology))
+    }
+
+    /// An error of the filled disk named in the input's ids: a fan face by
+    /// the input face on its rim edge, a virtual node by the first vertex of
+    /// its hole.
+    pub fn input_error(&self, e: MeshError) -> MeshError {
+        match e {
+            MeshError::NoFlipFreeMap { face: Some(f), reason } if f >= self.original_face_count => {
+                let [a, b, _] = self.faces[f];
+                let face = self.original_faces().iter().position(|g| g.contains(&a) && g.contains(&b));
+                MeshError::NoFlipFreeMap { face, reason }
+            }
+            MeshError::NonFiniteResult { vertex } if self.is_virtual(vertex) => {
+                let hole = &self.holes[vertex as usize - self.original_vertex_count];
+                MeshError::NonFiniteResult { vertex: hole[0] }
+            }
+            e => e,
+        }
     }
 
     /// Number of virtual nodes.
@@ -160,24 +202,40 @@ impl HoleFilling {
 }
 
 /// ARAP++ on a genus-0 mesh with any number of boundary loops (§4.5): one
-/// loop is the disk case ([`crate::solver::arappp`]); several go to
+/// loop is the disk case ([`crate::strategies::dispatch::arappp`]); several go to
 /// approach 2 ([`arappp_virtual_nodes`]) or approach 1 ([`arappp_lscm_init`])
 /// by `options.holes`. Per-vertex UVs, V×2. With `options.no_flip`, an
 /// approach-1 map that is not flip-free is replaced by approach 2's.
-pub fn arappp_multi_boundary(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
+pub fn arappp_multi_boundary(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    options: &impl AsRef<StrategyOptions>,
+) -> Result<DiskResult, MeshError> {
     check_positions(positions)?;
     let topology = Topology::new(positions.len(), faces)?;
+    arappp_multi_boundary_with_topology(positions, faces, &topology, options.as_ref())
+}
+
+/// [`arappp_multi_boundary`] with the topology of `faces` already built.
+pub(crate) fn arappp_multi_boundary_with_topology(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    options: &StrategyOptions,
+) -> Result<DiskResult, MeshError> {
     if topology.boundary_loops.len() <= 1 {
-        return arappp(positions, faces, options);
+        return arappp_disk(positions, faces, Some(topology.clone()), &[], options);
     }
     topology.require_genus_zero_with_boundary()?;
     match options.holes {
-        Holes::VirtualNodes => arappp_virtual_nodes(positions, faces, options),
+        Holes::VirtualNodes => virtual_nodes_with_topology(positions, faces, topology, options),
         // Found by fuzzing: approach 1 ignored `no_flip` (an open tube came back
         // with folded faces). Its LSCM start has no flip-free guarantee, the
         // filled disk of approach 2 has one: fall back to it when needed.
         Holes::LscmInit => match arappp_lscm_init(positions, faces, options) {
-            Ok(run) if options.no_flip && !(signed_area_min(faces, &run.uv) > 0.0) => arappp_virtual_nodes(positions, faces, options),
+            Ok(run) if options.no_flip && !(signed_area_min(faces, &run.uv) > 0.0) => {
+                virtual_nodes_with_topology(positions, faces, topology, options)
+            }
             other => other,
         },
     }
@@ -195,21 +253,41 @@ pub fn arappp_multi_boundary(positions: &[[f64; 3]], faces: &[[u32; 3]], options
 /// solver's, on the filled mesh.
 ///
 /// With `options.no_flip` the filled disk goes through
-/// [`crate::noflip::no_flip`] (flip-free on the filled mesh, hence on the
+/// [`crate::strategies::noflip::no_flip`] (flip-free on the filled mesh, hence on the
 /// input faces); its history is then only the final map's record.
-pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
+pub fn arappp_virtual_nodes(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    options: &impl AsRef<StrategyOptions>,
+) -> Result<DiskResult, MeshError> {
+    check_positions(positions)?;
+    let topology = Topology::new(positions.len(), faces)?;
+    topology.require_genus_zero_with_boundary()?;
+    virtual_nodes_with_topology(positions, faces, &topology, options.as_ref())
+}
+
+/// [`arappp_virtual_nodes`] with the topology of `faces` already built and
+/// validated: the filled disk's topology is then built once, and every
+/// restart reuses the one solver.
+fn virtual_nodes_with_topology(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    strategy: &StrategyOptions,
+) -> Result<DiskResult, MeshError> {
+    let options = &strategy.solver;
     let start = Instant::now();
-    let filled = HoleFilling::new(positions, faces)?;
+    let (filled, filled_topology) = HoleFilling::fill(positions, faces, topology)?;
     let n = filled.original_vertex_count;
-    let mut probe = Some(Solver::new(&filled.positions, &filled.faces, options)?);
-    let mut setup = start.elapsed().as_secs_f64();
+    let flip_free_topology = strategy.no_flip.then(|| filled_topology.clone());
+    let mut solver = Solver::with_topology(&filled.positions, &filled.faces, Some(filled_topology), &[], options)?;
+    let setup = start.elapsed().as_secs_f64();
 
     let (candidates, attempts): (Vec<u32>, usize) = match options.fixed_vertex {
         Some(v) if (v as usize) < n => (vec![v], 1),
         Some(v) => return Err(MeshError::InvalidFixedVertex { vertex: v }),
         None => {
-            let c: Vec<u32> =
-                probe.as_ref().expect("probe").fixed_vertex_candidates().iter().copied().filter(|&v| !filled.is_virtual(v)).collect();
+            let c: Vec<u32> = solver.fixed_vertex_candidates().iter().copied().filter(|&v| !filled.is_virtual(v)).collect();
             if c.is_empty() {
                 // Every interior candidate was virtual: fall back to any input vertex.
                 (vec![0], 1)
@@ -218,18 +296,22 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
             }
         }
     };
-    let probe_first = probe.as_ref().expect("probe").fixed_vertex_candidates().first().copied();
-    // Spread the restarts over the candidate list, as the disk solver does.
-    let step = (candidates.len() / (attempts + 1)).max(1);
 
-    if options.no_flip {
+    if strategy.no_flip {
         // The flip-free strategy on the filled disk, with an input vertex fixed.
         let fixed = match options.fixed_vertex {
             Some(v) => v,
             None => candidates[0],
         };
-        drop(probe);
-        let r = arappp_no_flip(&filled.positions, &filled.faces, &[], &options.clone().with_fixed_vertex(Some(fixed)))?;
+        drop(solver);
+        let r = arappp_no_flip_with_topology(
+            &filled.positions,
+            &filled.faces,
+            flip_free_topology,
+            &[],
+            &options.clone().with_fixed_vertex(Some(fixed)),
+        )
+        .map_err(|e| filled.input_error(e))?;
         let uv = filled.strip_uv(&r.uv);
         let metrics = distortion_per_vertex(filled.original_positions(), filled.original_faces(), &uv)?;
         // Its history is measured on the filled faces and cannot be re-measured:
@@ -242,28 +324,12 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
         return Ok(DiskResult { uv, metrics, history, fixed_vertex: fixed, restarts: r.restarts, timings });
     }
 
-    let mut best: Option<DiskResult> = None;
-    let mut total = Timings::default();
-    for attempt in 0..attempts {
-        if attempt * step >= candidates.len() {
-            break;
-        }
-        let fixed = candidates[attempt * step];
-        let t = Instant::now();
-        let mut solver = match probe.take() {
-            // The probe already fixes `fixed` (its own first choice, or the user's).
-            Some(p) if options.fixed_vertex.is_some() || probe_first == Some(fixed) => p,
-            _ => Solver::new(&filled.positions, &filled.faces, &options.clone().with_fixed_vertex(Some(fixed)))?,
-        };
-        setup += t.elapsed().as_secs_f64();
-        let mut run = run_on_filled(&mut solver, &filled, options)?;
-        run.restarts = attempt;
-        total.add(&run.timings);
-        if crate::solver::keep_better_run(&mut best, run) {
-            break;
-        }
-    }
-    let mut best = best.ok_or(MeshError::InvalidFixedVertex { vertex: u32::MAX })?;
+    // The disk solver's restarts, over the input vertices among its candidates;
+    // a fixed set is one refactorization of the kept solver.
+    let step = (candidates.len() / (attempts + 1)).max(1);
+    let (mut best, mut total) = best_of_restarts(attempts, candidates.len(), |attempt| {
+        run_on_filled(&mut solver, &filled, candidates[attempt * step], options).map_err(|e| filled.input_error(e))
+    })?;
     total.setup = setup;
     total.total = start.elapsed().as_secs_f64();
     best.timings = total;
@@ -273,7 +339,7 @@ pub fn arappp_virtual_nodes(positions: &[[f64; 3]], faces: &[[u32; 3]], options:
 /// One run of Algorithm 1 on the filled mesh, measured on the input faces:
 /// the step guard of [`Solver::iterate`] sees every iteration's map and
 /// records its metrics (it never shortens a step).
-fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &Options) -> Result<DiskResult, MeshError> {
+fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, fixed: u32, options: &SolverOptions) -> Result<DiskResult, MeshError> {
     let (positions, faces) = (filled.original_positions(), filled.original_faces());
     let n = filled.original_vertex_count;
     let start_uv = solver.initial_uv().to_vec();
@@ -285,14 +351,12 @@ fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &Options) -
     };
     // §4.6: the stretch operator takes a single step.
     let iterations = if options.stretch_theta.is_some() { 1 } else { options.max_iterations };
-    let run = solver.iterate(&start_uv, iterations, options.stretch_theta, Some(&guard))?;
+    let run = solver.iterate_with_fixed(&[fixed], &start_uv, iterations, options.stretch_theta, Some(&guard))?;
     let measured = measured.into_inner().expect("metrics buffer");
     if measured.len() + 1 != run.history.len() {
-        return Err(MeshError::ShapeMismatch(format!(
-            "the solver recorded {} iterations but took {} steps",
-            run.history.len().saturating_sub(1),
-            measured.len()
-        )));
+        return Err(MeshError::Internal {
+            what: format!("the solver recorded {} iterations but took {} steps", run.history.len().saturating_sub(1), measured.len()),
+        });
     }
     let mut history = Vec::with_capacity(run.history.len());
     history.push(IterationRecord {
@@ -308,17 +372,16 @@ fn run_on_filled(solver: &mut Solver, filled: &HoleFilling, options: &Options) -
     Ok(DiskResult { uv, metrics, history, fixed_vertex: run.fixed_vertex, restarts: 0, timings: run.timings })
 }
 
-/// §4.5 approach 1: the LSCM map ([`crate::lscm::lscm`], automatic pins) as
+/// §4.5 approach 1: the LSCM map ([`crate::methods::lscm::lscm`], automatic pins) as
 /// S*_0, then Eq. (6) iterated on the mesh with its holes open.
 ///
-/// Needs a [`Solver`] that accepts several boundary loops when
-/// `options.holes` is [`Holes::LscmInit`]; until the disk solver does,
-/// this returns its [`MeshError::MultipleBoundaries`].
-pub fn arappp_lscm_init(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Options) -> Result<DiskResult, MeshError> {
+/// The solver is told to accept the open holes
+/// ([`SolverOptions::open_holes`]).
+pub fn arappp_lscm_init(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &impl AsRef<SolverOptions>) -> Result<DiskResult, MeshError> {
     let start = Instant::now();
     let init = lscm(positions, faces, None)?;
     let init_seconds = start.elapsed().as_secs_f64();
-    let options = options.clone().with_holes(Holes::LscmInit);
+    let options = options.as_ref().clone().with_open_holes(true);
     let mut solver = Solver::new(positions, faces, &options)?.with_initial_map(init.uv)?;
     let mut result = solver.solve()?;
     result.timings.setup += init_seconds;
@@ -327,5 +390,5 @@ pub fn arappp_lscm_init(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &Op
 }
 
 fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    DVec3::from_array(a).distance(DVec3::from_array(b))
 }

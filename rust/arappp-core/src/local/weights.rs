@@ -1,5 +1,5 @@
 //! The five convex-combination weights of §3.1 (Table 1), with the boundary
-//! treatment of §4.4. Weights are per slot (see [`crate::flatten`]) and sum
+//! treatment of §4.4. Weights are per slot (see [`crate::local::flatten`]) and sum
 //! to 1 at every vertex.
 //!
 //! At a boundary vertex the endpoints j_0 and j_{d−1} have one adjacent ring
@@ -14,10 +14,35 @@
 //! very obtuse rings) falls back to mean-value weights, which are always
 //! positive.
 
-use crate::flatten::RingGeometry;
-use crate::options::{Weights, INTRINSIC_LAMBDA};
-use crate::topology::Topology;
+use crate::local::flatten::RingGeometry;
+use crate::mesh::topology::Topology;
 use std::f64::consts::PI;
+
+/// The five convex-combination weights of paper §3.1 / Table 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Weights {
+    /// Tutte (1963): 1/d_i.
+    Uniform,
+    /// Floater (1997), from the flattened 1-ring; boundary rings get the two virtual nodes of §4.4.
+    ShapePreserving,
+    /// Floater (2003): (tan(α_{j-1}/2) + tan(α_j/2)) / |x_j − x_i|. The paper's choice (§5.1).
+    MeanValue,
+    /// Eck et al. (1995): cot β_ij + cot γ_ij. May be negative on obtuse meshes.
+    Cotan,
+    /// Desbrun et al. (2002): λ·conformal + (1 − λ)·authalic, λ = [`INTRINSIC_LAMBDA`].
+    Intrinsic,
+}
+
+/// λ of the intrinsic weights (Desbrun et al. 2002). The paper does not give
+/// it; 0.5 weighs the conformal (cotan) and authalic (χ) parts equally.
+pub const INTRINSIC_LAMBDA: f64 = 0.5;
+
+names!(Weights, "weights",
+    "uniform" => Weights::Uniform,
+    "shape_preserving" => Weights::ShapePreserving,
+    "mean_value" => Weights::MeanValue,
+    "cotan" => Weights::Cotan,
+    "intrinsic" => Weights::Intrinsic);
 
 /// Normalised weights ω_ij of every slot.
 pub fn ring_weights(kind: Weights, topo: &Topology, geom: &RingGeometry, flat: &[[f64; 2]]) -> Vec<f64> {
