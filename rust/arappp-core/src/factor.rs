@@ -174,6 +174,12 @@ impl PatternCholesky {
             .map_err(|e| MeshError::Factorization(format!("Cholesky: {e:?}")))
     }
 
+    /// Solves A·x = b in place, `x` holding b on entry.
+    pub fn solve_slice(&mut self, x: &mut [f64]) {
+        let n = x.len();
+        self.solve_in_place(MatMut::from_column_major_slice_mut(x, n, 1));
+    }
+
     /// Solves A·x = b in place for one column.
     pub fn solve_in_place(&mut self, rhs: MatMut<'_, f64>) {
         assert_eq!((rhs.nrows(), rhs.ncols()), (self.n, 1), "right-hand side has the wrong shape");

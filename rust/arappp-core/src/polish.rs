@@ -26,8 +26,7 @@ use crate::factor::PatternCholesky;
 use crate::geometry::{corner_lengths, mollify, triangle_area};
 use crate::metrics::ordered_reduce;
 use crate::noflip::{lerp_map, max_injective_step, signed_area2};
-use faer::sparse::{Pair, SparseColMat, SymbolicSparseColMat};
-use faer::Mat;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -290,7 +289,24 @@ fn psi_derivatives(j: &[f64; 4], kk: Psi) -> ([f64; 4], [[f64; 4]; 4]) {
 /// U diag(x, y) Vᵀ are the eigenvectors (x, y) of the 2×2 Hessian in σ.
 /// Measured, the iterative 4×4 Jacobi decomposition this replaces was half
 /// of the polish's time per iteration.
+#[cfg(test)]
 fn psi_projected_hessian(j: &[f64; 4], kk: Psi) -> [[f64; 4]; 4] {
+    let mut out = [[0.0; 4]; 4];
+    for (l, q) in psi_projected_modes(j, kk) {
+        for r in 0..4 {
+            for c in 0..4 {
+                out[r][c] += l * q[r] * q[c];
+            }
+        }
+    }
+    out
+}
+
+/// The eigenpairs (λ, q) of [`psi_projected_hessian`], λ already clamped at
+/// 0, so the projected Hessian is Σ λ q qᵀ. Pulled back to the 6 UV
+/// coordinates as Σ λ (Gq)(Gq)ᵀ, a face's block costs a quarter of the
+/// products of forming Gᵀ H G from the assembled 4×4.
+fn psi_projected_modes(j: &[f64; 4], kk: Psi) -> [(f64, [f64; 4]); 4] {
     let (phi, s1, s2, theta) = svd2(j);
     let p = s1 * s2;
     let p3 = p * p * p;
@@ -326,23 +342,12 @@ fn psi_projected_hessian(j: &[f64; 4], kk: Psi) -> [[f64; 4]; 4] {
         out
     };
     let h = std::f64::consts::FRAC_1_SQRT_2;
-    let modes = [
-        (l1, mode([[co, 0.0], [0.0, so]])),
-        (l2, mode([[-so, 0.0], [0.0, co]])),
-        (twist, mode([[0.0, -h], [h, 0.0]])),
-        (flip, mode([[0.0, h], [h, 0.0]])),
-    ];
-    let mut out = [[0.0; 4]; 4];
-    for (l, q) in modes {
-        if l > 0.0 {
-            for r in 0..4 {
-                for c in 0..4 {
-                    out[r][c] += l * q[r] * q[c];
-                }
-            }
-        }
-    }
-    out
+    [
+        (l1.max(0.0), mode([[co, 0.0], [0.0, so]])),
+        (l2.max(0.0), mode([[-so, 0.0], [0.0, co]])),
+        (twist.max(0.0), mode([[0.0, -h], [h, 0.0]])),
+        (flip.max(0.0), mode([[0.0, h], [h, 0.0]])),
+    ]
 }
 
 /// Signed 2×2 SVD J = Rot(φ) diag(σ1, σ2) Rot(ϑ), σ1 ≥ |σ2|, σ2 < 0 iff det J < 0.
@@ -415,37 +420,59 @@ fn lower_pairs(f: [u32; 3]) -> [(usize, usize); 21] {
     out
 }
 
-fn face_terms(rest: &Rest, t: usize, f: [u32; 3], uv: &[[f64; 2]], method: PolishMethod, k: Psi) -> FaceTerms {
+fn face_terms(
+    rest: &Rest,
+    t: usize,
+    pairs: &[(usize, usize); 21],
+    f: [u32; 3],
+    uv: &[[f64; 2]],
+    method: PolishMethod,
+    k: Psi,
+) -> FaceTerms {
     let j = jacobian(rest, t, f, uv);
     let w = rest.weight[t];
     let gr = &rest.grad[t];
     let g4 = psi_grad(&j, k);
-    let (h4, r4) = match method {
-        PolishMethod::ProjectedNewton => (psi_projected_hessian(&j, k), [0.0; 4]),
-        PolishMethod::Slim => slim_proxy(&j),
+    // G·x for x in vec(J) coordinates: the pull-back to the 6 UV coordinates.
+    let pull = |x: &[f64; 4]| -> [f64; 6] {
+        let mut out = [0.0; 6];
+        for k in 0..3 {
+            for s in 0..2 {
+                out[2 * k + s] = gr[k][0] * x[2 * s] + gr[k][1] * x[2 * s + 1];
+            }
+        }
+        out
     };
-    let mut grad = [0.0; 6];
-    let mut rhs = [0.0; 6];
-    for k in 0..3 {
-        for s in 0..2 {
-            for c in 0..2 {
-                grad[2 * k + s] += w * gr[k][c] * g4[2 * s + c];
-                rhs[2 * k + s] += w * gr[k][c] * r4[2 * s + c];
-            }
-        }
-    }
     let mut block = [0.0; 21];
-    for (n, &(l1, l2)) in lower_pairs(f).iter().enumerate() {
-        let (k1, s1, k2, s2) = (l1 / 2, l1 % 2, l2 / 2, l2 % 2);
-        let mut v = 0.0;
-        for c1 in 0..2 {
-            for c2 in 0..2 {
-                v += gr[k1][c1] * h4[2 * s1 + c1][2 * s2 + c2] * gr[k2][c2];
+    let mut rhs = [0.0; 6];
+    match method {
+        PolishMethod::ProjectedNewton => {
+            for (l, q) in psi_projected_modes(&j, k) {
+                if l > 0.0 {
+                    let gq = pull(&q);
+                    let wl = w * l;
+                    for (b, &(l1, l2)) in block.iter_mut().zip(pairs) {
+                        *b += wl * gq[l1] * gq[l2];
+                    }
+                }
             }
         }
-        block[n] = w * v;
+        PolishMethod::Slim => {
+            let (h4, r4) = slim_proxy(&j);
+            rhs = pull(&r4).map(|x| w * x);
+            for (b, &(l1, l2)) in block.iter_mut().zip(pairs) {
+                let (k1, s1, k2, s2) = (l1 / 2, l1 % 2, l2 / 2, l2 % 2);
+                let mut v = 0.0;
+                for c1 in 0..2 {
+                    for c2 in 0..2 {
+                        v += gr[k1][c1] * h4[2 * s1 + c1][2 * s2 + c2] * gr[k2][c2];
+                    }
+                }
+                *b = w * v;
+            }
+        }
     }
-    FaceTerms { grad, block, rhs }
+    FaceTerms { grad: pull(&g4).map(|x| w * x), block, rhs }
 }
 
 fn psi_grad(j: &[f64; 4], k: Psi) -> [f64; 4] {
@@ -458,6 +485,53 @@ fn psi_grad(j: &[f64; 4], k: Psi) -> [f64; 4] {
         g[i] = 2.0 * j[i] * (k.a + id2) + (k.b - 2.0 * fro * id3) * gd[i];
     }
     g
+}
+
+/// The lower-triangle pattern of the polish's system from the 21 lower
+/// pairs of every face and the 2V diagonal after them, and for each of those
+/// entries its place in the compressed-column values (duplicates share one).
+fn lower_pattern(n: usize, faces: &[[u32; 3]], pairs_per_face: &[[(usize, usize); 21]]) -> (SymbolicSparseColMat<usize>, Vec<usize>) {
+    let mut entries: Vec<(usize, usize)> = Vec::with_capacity(21 * faces.len() + n);
+    for (f, pairs) in faces.iter().zip(pairs_per_face) {
+        for &(l1, l2) in pairs {
+            entries.push((2 * f[l1 / 2] as usize + l1 % 2, 2 * f[l2 / 2] as usize + l2 % 2));
+        }
+    }
+    entries.extend((0..n).map(|i| (i, i)));
+    // Bucketed by column (entries in list order), then each column's few
+    // entries sorted by row and list order, so an entry's duplicates are
+    // summed in the order they were listed.
+    let mut start = vec![0usize; n + 1];
+    for &(_, col) in &entries {
+        start[col + 1] += 1;
+    }
+    for c in 0..n {
+        start[c + 1] += start[c];
+    }
+    let mut order = vec![0usize; entries.len()];
+    let mut next = start.clone();
+    for (m, &(_, col)) in entries.iter().enumerate() {
+        order[next[col]] = m;
+        next[col] += 1;
+    }
+    let mut col_ptr = vec![0usize; n + 1];
+    let mut row_idx = Vec::with_capacity(entries.len() / 2);
+    let mut slot = vec![0usize; entries.len()];
+    for c in 0..n {
+        let bucket = &mut order[start[c]..start[c + 1]];
+        bucket.sort_unstable_by_key(|&m| (entries[m].0, m));
+        let mut last = None;
+        for &m in bucket.iter() {
+            let row = entries[m].0;
+            if last != Some(row) {
+                row_idx.push(row);
+                last = Some(row);
+            }
+            slot[m] = row_idx.len() - 1;
+        }
+        col_ptr[c + 1] = row_idx.len();
+    }
+    (SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx), slot)
 }
 
 fn check_inputs(positions: &[[f64; 3]], faces: &[[u32; 3]], uv: &[[f64; 2]]) -> Result<(), MeshError> {
@@ -561,45 +635,43 @@ pub fn polish_symmetric_dirichlet_with_fixed(
     let mut e = energy(&rest, faces, uv, k);
     report.energy.push(e);
 
-    // Pattern: 21 lower entries per face, then the 2V diagonal (proximal term).
+    // Pattern: 21 lower entries per face, then the 2V diagonal (proximal term);
+    // `slot` is each entry's place in the compressed-column values.
     let n = 2 * positions.len();
     let pairs_per_face: Vec<[(usize, usize); 21]> = faces.iter().map(|&f| lower_pairs(f)).collect();
-    let mut idx: Vec<Pair<usize, usize>> = Vec::with_capacity(21 * faces.len() + n);
-    for (f, pairs) in faces.iter().zip(&pairs_per_face) {
-        for &(l1, l2) in pairs {
-            let row = 2 * f[l1 / 2] as usize + l1 % 2;
-            let col = 2 * f[l2 / 2] as usize + l2 % 2;
-            idx.push(Pair { row, col });
-        }
-    }
-    idx.extend((0..n).map(|i| Pair { row: i, col: i }));
-    let (symbolic, argsort) =
-        SymbolicSparseColMat::<usize>::try_new_from_indices(n, n, &idx).map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
+    let (symbolic, slot) = lower_pattern(n, faces, &pairs_per_face);
     let mut cholesky = PatternCholesky::new(symbolic.as_ref())?;
+    // A fixed dof keeps its row and column out of the system: d = 0 there.
+    let kept: Vec<bool> = faces
+        .iter()
+        .zip(&pairs_per_face)
+        .flat_map(|(f, pairs)| {
+            pairs.map(|(l1, l2)| !(is_fixed[2 * f[l1 / 2] as usize + l1 % 2] || is_fixed[2 * f[l2 / 2] as usize + l2 % 2]))
+        })
+        .collect();
 
-    let mut values = vec![0.0; idx.len()];
+    let mut values = vec![0.0; symbolic.row_idx().len()];
+    let mut terms: Vec<FaceTerms> = (0..faces.len()).map(|_| FaceTerms { grad: [0.0; 6], block: [0.0; 21], rhs: [0.0; 6] }).collect();
+    let (mut grad, mut rhs, mut diag) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for _ in 0..options.max_iterations {
-        let terms: Vec<FaceTerms> = faces.par_iter().enumerate().map(|(t, &f)| face_terms(&rest, t, f, uv, method, k)).collect();
-        let mut grad = vec![0.0; n];
-        let mut rhs = vec![0.0; n];
-        let mut diag = vec![0.0; n];
+        terms.par_iter_mut().enumerate().for_each(|(t, out)| *out = face_terms(&rest, t, &pairs_per_face[t], faces[t], uv, method, k));
+        grad.fill(0.0);
+        rhs.fill(0.0);
+        diag.fill(0.0);
+        values.fill(0.0);
         for (t, (f, term)) in faces.iter().zip(&terms).enumerate() {
             for l in 0..6 {
                 let gi = 2 * f[l / 2] as usize + l % 2;
                 grad[gi] += term.grad[l];
                 rhs[gi] += term.rhs[l];
             }
-            values[21 * t..21 * t + 21].copy_from_slice(&term.block);
             for (m, &(l1, l2)) in pairs_per_face[t].iter().enumerate() {
+                if kept[21 * t + m] {
+                    values[slot[21 * t + m]] += term.block[m];
+                }
                 if l1 == l2 {
                     diag[2 * f[l1 / 2] as usize + l1 % 2] += term.block[m];
                 }
-            }
-        }
-        // A fixed dof keeps its row and column out of the system: d = 0 there.
-        for (m, p) in idx[..21 * faces.len()].iter().enumerate() {
-            if is_fixed[p.row] || is_fixed[p.col] {
-                values[m] = 0.0;
             }
         }
         for (i, fx) in is_fixed.iter().enumerate() {
@@ -613,29 +685,29 @@ pub fn polish_symmetric_dirichlet_with_fixed(
         let mu = 1e-8 * diag.iter().sum::<f64>() / used as f64;
         // A dof on no face has an empty row: pin it with a unit diagonal.
         for (i, d) in diag.iter().enumerate() {
-            values[21 * faces.len() + i] = if *d > 0.0 { mu } else { 1.0 };
+            values[slot[21 * faces.len() + i]] += if *d > 0.0 { mu } else { 1.0 };
         }
-        let matrix = SparseColMat::<usize, f64>::new_from_argsort(symbolic.clone(), &argsort, &values)
-            .map_err(|e| MeshError::Factorization(format!("{e:?}")))?;
-        cholesky.refactor(matrix.as_ref())?;
+        cholesky.refactor(SparseColMatRef::new(symbolic.as_ref(), &values))?;
         // Projected Newton: H d = −g. SLIM: (K + μI) x' = b + μx, d = x' − x.
-        let mut d = Mat::<f64>::from_fn(n, 1, |i, _| match method {
-            PolishMethod::ProjectedNewton => -grad[i],
-            PolishMethod::Slim => {
-                if diag[i] > 0.0 {
-                    rhs[i] + mu * uv[i / 2][i % 2]
-                } else {
-                    uv[i / 2][i % 2]
-                }
-            }
-        });
-        cholesky.solve_in_place(d.as_mut());
-        let dir: Vec<f64> = (0..n)
+        let mut d: Vec<f64> = (0..n)
             .map(|i| match method {
-                PolishMethod::ProjectedNewton => d[(i, 0)],
-                PolishMethod::Slim => d[(i, 0)] - uv[i / 2][i % 2],
+                PolishMethod::ProjectedNewton => -grad[i],
+                PolishMethod::Slim => {
+                    if diag[i] > 0.0 {
+                        rhs[i] + mu * uv[i / 2][i % 2]
+                    } else {
+                        uv[i / 2][i % 2]
+                    }
+                }
             })
             .collect();
+        cholesky.solve_slice(&mut d);
+        if method == PolishMethod::Slim {
+            for (i, x) in d.iter_mut().enumerate() {
+                *x -= uv[i / 2][i % 2];
+            }
+        }
+        let dir = d;
         let slope: f64 = dir.iter().zip(&grad).map(|(a, b)| a * b).sum();
         if !(slope < 0.0) || !dir.iter().all(|x| x.is_finite()) {
             report.converged = true;
