@@ -123,7 +123,7 @@ pub(crate) fn lerp_map(uv0: &[[f64; 2]], uv1: &[[f64; 2]], alpha: f64) -> Vec<[f
 use crate::error::MeshError;
 use crate::metrics::{distortion_per_vertex, Metrics};
 use crate::options::Options;
-use crate::polish::{polish_symmetric_dirichlet_with_fixed, PolishEnergy, PolishOptions, PolishReport};
+use crate::polish::{polish_with_system, PolishEnergy, PolishOptions, PolishReport, PolishSystem};
 use crate::solver::{DiskResult, IterationRecord, Solver};
 use crate::unwrap::Pin;
 use std::sync::Mutex;
@@ -316,13 +316,19 @@ fn polished(
     pins: &[Pin],
     start: &DiskResult,
     options: &PolishOptions,
+    system: &mut Option<PolishSystem>,
 ) -> Result<Option<(DiskResult, PolishReport)>, MeshError> {
+    let clock = Instant::now();
     let mut uv = start.uv.clone();
     if !(signed_area_min(faces, &uv) > 0.0) {
         return Ok(None);
     }
     let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
-    let report = polish_symmetric_dirichlet_with_fixed(positions, faces, &fixed, &mut uv, options)?;
+    let system = match system {
+        Some(system) => system,
+        None => system.insert(PolishSystem::new(positions, faces)?),
+    };
+    let report = polish_with_system(system, positions, faces, &fixed, &mut uv, options, clock)?;
     let metrics = distortion_per_vertex(positions, faces, &uv)?;
     let mut history = start.history.clone();
     // The polish minimises its own energy; the history reports ARAP++'s W of the polished map.
@@ -420,6 +426,8 @@ fn no_flip_with_topology(
     let mut pool = Pool { faces, area_cap: if plain_valid { plain_metrics.area } else { f64::INFINITY }, best: None };
     pool.consider(Stage::Plain, plain, clock.elapsed().as_secs_f64(), &mut report);
     let init = solver.initial_uv().to_vec();
+    // Made by the first polish, shared by the others.
+    let mut system = None;
     // Measured only if a stage starts from it: a flip-free plain run never does.
     let fixed_vertex = report.result.fixed_vertex;
     let init_run = || -> Result<DiskResult, MeshError> {
@@ -463,7 +471,7 @@ fn no_flip_with_topology(
             Some((_, b)) => b.clone(),
             None => init_run()?,
         };
-        if let Some((run, polish)) = polished(&mut solver, positions, faces, pins, &start, &parts.polish)? {
+        if let Some((run, polish)) = polished(&mut solver, positions, faces, pins, &start, &parts.polish, &mut system)? {
             report.polish = Some(polish);
             let uv = run.uv.clone();
             let polish_l2 = run.metrics.l2_stretch;
@@ -479,7 +487,7 @@ fn no_flip_with_topology(
                 let t = Instant::now();
                 let stretch =
                     PolishOptions { energy: PolishEnergy::Stretch, max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
-                if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &stretch)? {
+                if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &stretch, &mut system)? {
                     let seconds = t.elapsed().as_secs_f64();
                     times.stretch_polish += seconds;
                     pool.consider(Stage::StretchPolish, run, seconds, &mut report);
@@ -495,7 +503,7 @@ fn no_flip_with_topology(
                 let t = Instant::now();
                 let options =
                     PolishOptions { energy: PolishEnergy::Blend(blend), max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
-                if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &options)? {
+                if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &sd_run, &options, &mut system)? {
                     let seconds = t.elapsed().as_secs_f64();
                     times.stretch_polish += seconds;
                     pool.consider(Stage::BlendPolish(blend), run, seconds, &mut report);
@@ -509,7 +517,7 @@ fn no_flip_with_topology(
         }
         if parts.explore {
             let t = Instant::now();
-            if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &init_run()?, &parts.polish)? {
+            if let Some((run, _)) = polished(&mut solver, positions, faces, pins, &init_run()?, &parts.polish, &mut system)? {
                 pool.consider(Stage::PolishFromInitial, run, t.elapsed().as_secs_f64(), &mut report);
             }
         }

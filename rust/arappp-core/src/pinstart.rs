@@ -14,7 +14,7 @@
 
 use crate::error::MeshError;
 use crate::noflip::{lerp_map, max_injective_step, signed_area_min};
-use crate::polish::{polish_symmetric_dirichlet_with_fixed, PolishOptions};
+use crate::polish::{polish_with_system, PolishOptions, PolishSystem};
 use crate::unwrap::Pin;
 
 /// Rounds of move-then-relax before giving up.
@@ -40,6 +40,8 @@ pub fn flip_free_pinned_start(
     let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
     let relax = PolishOptions { max_iterations: RELAX_ITERATIONS, rescale: false, ..PolishOptions::default() };
     let mut current = start.to_vec();
+    // Made on the first round that needs it: pins reached at once need none.
+    let mut system: Option<PolishSystem> = None;
     for _ in 0..MAX_ROUNDS {
         let mut target = current.clone();
         for &(v, uv) in pins {
@@ -53,7 +55,11 @@ pub fn flip_free_pinned_start(
             return Ok(None);
         }
         current = lerp_map(&current, &target, STEP_FRACTION * alpha);
-        polish_symmetric_dirichlet_with_fixed(positions, faces, &fixed, &mut current, &relax)?;
+        let system = match &mut system {
+            Some(system) => system,
+            None => system.insert(PolishSystem::new(positions, faces)?),
+        };
+        polish_with_system(system, positions, faces, &fixed, &mut current, &relax, std::time::Instant::now())?;
     }
     Ok(None)
 }

@@ -588,6 +588,50 @@ pub fn polish_symmetric_dirichlet_with_fixed(
 ) -> Result<PolishReport, MeshError> {
     let clock = Instant::now();
     check_inputs(positions, faces, uv)?;
+    let mut system = PolishSystem::new(positions, faces)?;
+    polish_with_system(&mut system, positions, faces, fixed, uv, options, clock)
+}
+
+/// What every polish of one mesh shares, whatever its energy, start or
+/// fixed vertices: the rest shapes, the system's pattern and its symbolic
+/// Cholesky (the no-flip strategy polishes one mesh two or more times, the
+/// pinned start up to [`crate::pinstart::MAX_ROUNDS`] times).
+pub(crate) struct PolishSystem {
+    rest: Rest,
+    pairs_per_face: Vec<[(usize, usize); 21]>,
+    symbolic: SymbolicSparseColMat<usize>,
+    /// Each of the 21 entries per face, then of the 2V diagonal (proximal
+    /// term): its place in the compressed-column values.
+    slot: Vec<usize>,
+    cholesky: PatternCholesky,
+}
+
+impl PolishSystem {
+    /// For `faces` over `positions`; errors as [`polish_symmetric_dirichlet`]'s input checks.
+    pub(crate) fn new(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Result<PolishSystem, MeshError> {
+        check_inputs(positions, faces, &vec![[0.0; 2]; positions.len()])?;
+        let rest = rest_triangles(positions, faces);
+        let pairs_per_face: Vec<[(usize, usize); 21]> = faces.iter().map(|&f| lower_pairs(f)).collect();
+        let (symbolic, slot) = lower_pattern(2 * positions.len(), faces, &pairs_per_face);
+        let cholesky = PatternCholesky::new(symbolic.as_ref())?;
+        Ok(PolishSystem { rest, pairs_per_face, symbolic, slot, cholesky })
+    }
+}
+
+/// [`polish_symmetric_dirichlet_with_fixed`] on a [`PolishSystem`] made for these `positions` and `faces`.
+pub(crate) fn polish_with_system(
+    system: &mut PolishSystem,
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    fixed: &[u32],
+    uv: &mut [[f64; 2]],
+    options: &PolishOptions,
+    clock: Instant,
+) -> Result<PolishReport, MeshError> {
+    check_inputs(positions, faces, uv)?;
+    assert_eq!(system.pairs_per_face.len(), faces.len(), "polish system made for another mesh");
+    let PolishSystem { rest, pairs_per_face, symbolic, slot, cholesky } = system;
+    let (rest, pairs_per_face, symbolic, slot) = (&*rest, &*pairs_per_face, &*symbolic, &*slot);
     if let Some(&v) = fixed.iter().find(|&&v| v as usize >= uv.len()) {
         return Err(MeshError::InvalidFixedVertex { vertex: v });
     }
@@ -602,12 +646,11 @@ pub fn polish_symmetric_dirichlet_with_fixed(
             return Err(MeshError::InvalidOption(format!("polish needs a flip-free start, but face {t} has signed UV area {}", 0.5 * s)));
         }
     }
-    let rest = rest_triangles(positions, faces);
     let mut report = PolishReport { initial_scale: 1.0, ..Default::default() };
     // SLIM's proxy weights are derived for the symmetric Dirichlet energy only.
     let method = if options.energy == PolishEnergy::SymmetricDirichlet { options.method } else { PolishMethod::ProjectedNewton };
     let k = options.energy.coefficients();
-    report.initial_energy = energy(&rest, faces, uv, k);
+    report.initial_energy = energy(rest, faces, uv, k);
 
     if options.rescale && fixed.is_empty() {
         // E(s·uv) = s²·a + b/s² with a = Σ w(k.a‖J‖² + k.b·det), b = Σ w‖J⁻¹‖²: minimum at s⁴ = b/a.
@@ -616,7 +659,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
             faces.len(),
             (0.0, 0.0),
             |t| {
-                let j = jacobian(&rest, t, faces[t], uv_now);
+                let j = jacobian(rest, t, faces[t], uv_now);
                 let fro = j.iter().map(|x| x * x).sum::<f64>();
                 let det = j[0] * j[3] - j[1] * j[2];
                 (rest.weight[t] * (k.a * fro + k.b * det), rest.weight[t] * fro / (det * det))
@@ -632,19 +675,14 @@ pub fn polish_symmetric_dirichlet_with_fixed(
             report.initial_scale = s;
         }
     }
-    let mut e = energy(&rest, faces, uv, k);
+    let mut e = energy(rest, faces, uv, k);
     report.energy.push(e);
 
-    // Pattern: 21 lower entries per face, then the 2V diagonal (proximal term);
-    // `slot` is each entry's place in the compressed-column values.
     let n = 2 * positions.len();
-    let pairs_per_face: Vec<[(usize, usize); 21]> = faces.iter().map(|&f| lower_pairs(f)).collect();
-    let (symbolic, slot) = lower_pattern(n, faces, &pairs_per_face);
-    let mut cholesky = PatternCholesky::new(symbolic.as_ref())?;
     // A fixed dof keeps its row and column out of the system: d = 0 there.
     let kept: Vec<bool> = faces
         .iter()
-        .zip(&pairs_per_face)
+        .zip(pairs_per_face)
         .flat_map(|(f, pairs)| {
             pairs.map(|(l1, l2)| !(is_fixed[2 * f[l1 / 2] as usize + l1 % 2] || is_fixed[2 * f[l2 / 2] as usize + l2 % 2]))
         })
@@ -654,7 +692,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
     let mut terms: Vec<FaceTerms> = (0..faces.len()).map(|_| FaceTerms { grad: [0.0; 6], block: [0.0; 21], rhs: [0.0; 6] }).collect();
     let (mut grad, mut rhs, mut diag) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for _ in 0..options.max_iterations {
-        terms.par_iter_mut().enumerate().for_each(|(t, out)| *out = face_terms(&rest, t, &pairs_per_face[t], faces[t], uv, method, k));
+        terms.par_iter_mut().enumerate().for_each(|(t, out)| *out = face_terms(rest, t, &pairs_per_face[t], faces[t], uv, method, k));
         grad.fill(0.0);
         rhs.fill(0.0);
         diag.fill(0.0);
@@ -723,7 +761,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
                 break;
             }
             let trial = lerp_map(uv, &target, alpha);
-            let et = energy(&rest, faces, &trial, k);
+            let et = energy(rest, faces, &trial, k);
             if et.is_finite() && et <= e + options.armijo * alpha * slope {
                 accepted = Some((trial, et));
                 break;
