@@ -154,11 +154,30 @@ def test_shape_errors_name_the_array():
 @pytest.mark.parametrize("name", ["cow.obj", "homer.obj"])
 def test_grid_search_agrees_with_all_pairs_on_auto_cut_real_meshes(shared_mesh, name):
     v, f = shared_mesh(f"real/{name}")
-    r = arappp.unwrap(v, f, auto_cut=True)
-    o = arappp.overlaps(f, r.uv)
-    count, want = _reference(f, r.uv)
+    uv = arappp.unwrap(v, f, auto_cut=True).uv
+    # The auto-cut map no longer overlaps (its cut is extended where it would):
+    # folded about its median u, every island lands on itself many times over.
+    uv[:, :, 0] = np.abs(uv[:, :, 0] - np.median(uv[:, :, 0]))
+    o = arappp.overlaps(f, uv)
+    count, want = _reference(f, uv)
+    assert want
     assert o.island_count == count
     assert {x.island: x.crossings for x in o.overlapping} == want
+
+
+@pytest.mark.parametrize("name", ["cow.obj", "homer.obj"])
+def test_auto_cut_is_extended_where_the_disk_would_overlap(shared_mesh, name):
+    # The single auto-cut disk of cow and homer lands on itself (7 and 12 crossing
+    # boundary pairs); the cut is extended until no island does.
+    v, f = shared_mesh(f"real/{name}")
+    r = arappp.unwrap(v, f, auto_cut=True)
+    assert len(r.islands) > 1 and all(i.error is None for i in r.islands)
+    assert r.overlapping_islands == [] and _reference(f, r.uv)[1] == {}
+    assert r.metrics["flipped"] == 0
+    # Every seam of the map (chart borders and each chart's cut) is reported.
+    reported = {tuple(sorted(e)) for i in r.islands for e in i.auto_seams.tolist()}
+    assert {tuple(sorted(e)) for e in arappp.overlaps(f, r.uv).seams.tolist()} <= reported
+    assert sum(i.auto_seam_length for i in r.islands) > 0
 
 
 def test_seams_are_the_edges_where_uvs_disagree():

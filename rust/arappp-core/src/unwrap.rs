@@ -128,12 +128,40 @@ pub struct Unwrap {
 /// its own that fails with [`MeshError::RepeatedVertexInFace`], and the faces
 /// around a vertex with a non-finite coordinate fail together with
 /// [`MeshError::NonFiniteCoordinate`], the rest of the mesh unwrapped.
+///
+/// With `options.auto_cut`, an island whose automatically cut disk maps onto
+/// itself (its UV boundary crosses itself) has its cut extended: it comes
+/// back as a few charts that do not, or as it was when a bounded number of
+/// tries finds none (see `charts::mend_overlaps`).
 pub fn unwrap(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
     seams: &[[u32; 2]],
     pins: &[Pin],
     options: &Options,
+) -> Result<Unwrap, MeshError> {
+    unwrap_with(positions, faces, seams, pins, options, true)
+}
+
+/// [`unwrap`] without extending overlapping automatic cuts: what Auto Seams
+/// calls, as it judges and splits every chart itself.
+pub(crate) fn unwrap_unmended(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    seams: &[[u32; 2]],
+    pins: &[Pin],
+    options: &Options,
+) -> Result<Unwrap, MeshError> {
+    unwrap_with(positions, faces, seams, pins, options, false)
+}
+
+fn unwrap_with(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    seams: &[[u32; 2]],
+    pins: &[Pin],
+    options: &Options,
+    mend: bool,
 ) -> Result<Unwrap, MeshError> {
     let start = Instant::now();
     options.validate()?;
@@ -167,17 +195,22 @@ pub fn unwrap(
         .collect();
 
     let mut corner_uv = vec![[[0.0; 2]; 3]; faces.len()];
-    let mut timings = Timings::default();
     for (report, uv) in &outcomes {
-        // Every phase summed over islands; `total` stays the call's wall time.
-        timings.add(&report.timings);
         if report.error.is_none() {
             for (i, &f) in report.faces.iter().enumerate() {
                 corner_uv[f as usize] = uv[i];
             }
         }
     }
-    let islands = outcomes.into_iter().map(|o| o.0).collect();
+    let mut islands: Vec<IslandReport> = outcomes.into_iter().map(|o| o.0).collect();
+    if mend && options.auto_cut {
+        islands = crate::charts::mend_overlaps(positions, faces, seams, pins, options, &mut corner_uv, islands)?;
+    }
+    let mut timings = Timings::default();
+    for report in &islands {
+        // Every phase summed over islands; `total` stays the call's wall time.
+        timings.add(&report.timings);
+    }
     assemble(positions, faces, corner_uv, islands, duplicate_faces, timings, start)
 }
 

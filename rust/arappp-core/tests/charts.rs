@@ -63,3 +63,72 @@ fn bounds_are_checked() {
     let bad = ChartBound::default().with_area(Some(f64::NAN));
     assert!(unwrap_charts(&positions, &faces, &[], &[], &product_options(), &bad, None).is_err());
 }
+
+/// A closed body on four long legs (a UV sphere, radius grown sharply toward
+/// four directions pointing down and out, stretched along x), like a cow:
+/// ARAP++'s map of its automatically cut disk lands on itself.
+fn four_legs(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    use std::f64::consts::PI;
+    let (nlat, nlon) = (n, 2 * n);
+    let mut positions = vec![[0.0, 0.0, 1.0]];
+    for i in 1..nlat {
+        let t = PI * i as f64 / nlat as f64;
+        for j in 0..nlon {
+            let p = 2.0 * PI * j as f64 / nlon as f64;
+            positions.push([t.sin() * p.cos(), t.sin() * p.sin(), t.cos()]);
+        }
+    }
+    positions.push([0.0, 0.0, -1.0]);
+    for q in positions.iter_mut() {
+        let mut r = 1.0;
+        for k in 0..4 {
+            let a = 2.0 * PI * k as f64 / 4.0;
+            let dir = [0.45 * a.cos(), 0.45 * a.sin(), -1.0];
+            let d = (q[0] * dir[0] + q[1] * dir[1] + q[2] * dir[2]) / (0.45f64 * 0.45 + 1.0).sqrt();
+            r += 3.0 * d.max(0.0).powi(96);
+        }
+        *q = [1.6 * r * q[0], r * q[1], r * q[2]];
+    }
+    let id = |i: usize, j: usize| (1 + (i - 1) * nlon + j % nlon) as u32;
+    let south = positions.len() as u32 - 1;
+    let mut faces = Vec::new();
+    for j in 0..nlon {
+        faces.push([0, id(1, j), id(1, j + 1)]);
+        faces.push([south, id(nlat - 1, j + 1), id(nlat - 1, j)]);
+    }
+    for i in 1..nlat - 1 {
+        for j in 0..nlon {
+            faces.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            faces.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    (positions, faces)
+}
+
+#[test]
+fn an_auto_cut_disk_that_would_overlap_has_its_cut_extended() {
+    let (positions, faces) = four_legs(40);
+    let options = product_options().with_auto_cut(true);
+    let r = arappp_core::unwrap(&positions, &faces, &[], &[], &options).unwrap();
+    // One closed island; its single cut disk overlaps, so it comes back as
+    // several charts, none of which overlaps, all flip-free.
+    assert!(r.islands.len() > 1, "the cut was not extended");
+    let mut covered = vec![false; faces.len()];
+    for (k, island) in r.islands.iter().enumerate() {
+        assert!(island.error.is_none(), "{:?}", island.error);
+        let f: Vec<[u32; 3]> = island.faces.iter().map(|&i| faces[i as usize]).collect();
+        let t: Vec<[[f64; 2]; 3]> = island.faces.iter().map(|&i| r.corner_uv[i as usize]).collect();
+        assert_eq!(distortion(&positions, &f, &t).unwrap().flipped, 0, "chart {k}");
+        let o = overlaps(&f, &t).unwrap();
+        assert_eq!(o.islands.count, 1, "chart {k} is one UV island");
+        assert!(o.overlapping.is_empty(), "chart {k} overlaps itself");
+        island.faces.iter().for_each(|&i| covered[i as usize] = true);
+    }
+    assert!(covered.iter().all(|&c| c));
+    // The whole map's seams are the reported cut, and the map is reproducible.
+    let reported: std::collections::HashSet<[u32; 2]> =
+        r.islands.iter().flat_map(|i| i.auto_seams.iter().map(|s| [s[0].min(s[1]), s[0].max(s[1])])).collect();
+    assert!(overlaps(&faces, &r.corner_uv).unwrap().seams.iter().all(|s| reported.contains(&[s[0].min(s[1]), s[0].max(s[1])])));
+    let again = arappp_core::unwrap(&positions, &faces, &[], &[], &options).unwrap();
+    assert_eq!(again.corner_uv, r.corner_uv);
+}
