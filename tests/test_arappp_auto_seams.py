@@ -155,11 +155,10 @@ def test_real_closed_models_meet_every_bound(shared_mesh, name):
     check_charts(v, f, arappp.unwrap(v, f, auto_seams=True))
 
 
-# Measured with the defaults (area bound 0.05, 16 merge rounds): rocker-arm keeps 15 charts against
-# xatlas's 43 and spot 15 against 39, over a third; every other goal holds on them.
+# Measured with the defaults (area bound 0.05, 16 merge rounds, then dissolving charts into their
+# neighbours): spot keeps 14 charts against xatlas's 39, over a third; every other goal holds on them.
 CHART_COUNT_MISSES = {
-    "rocker-arm.obj": "15 charts against xatlas's 43: one over a third",
-    "spot.obj": "15 charts against xatlas's 39: two over a third",
+    "spot.obj": "14 charts against xatlas's 39: one over a third",
 }
 
 

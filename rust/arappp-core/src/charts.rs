@@ -11,7 +11,9 @@
 //!    the surface turns most — along creases and round the far side of a
 //!    limb — and both halves are unwrapped again, until every chart passes;
 //! 3. neighbouring charts are merged back while the merged chart still passes
-//!    ([`merge_round`]), because binary splits overshoot.
+//!    ([`merge_round`]), because binary splits overshoot, and then each chart
+//!    is dissolved into its neighbours where they all still pass
+//!    ([`absorb_round`]).
 //!
 //! Every chart that comes back was checked on its final map, so the
 //! guarantees hold by construction; a chart of one (non-degenerate) polygon
@@ -634,6 +636,141 @@ impl Search<'_> {
         }
         Ok(merged)
     }
+
+    /// Tries to dissolve every passing chart, smallest first, into the
+    /// passing charts around it: each of its polygons joins the neighbour it
+    /// is nearest to (over the chart's faces, from the shared border), and
+    /// the grown neighbours are solved together (plain ARAP++, as merges
+    /// are). The chart is gone when every grown neighbour still passes; a
+    /// neighbour that misses the bound is left out and the others take its
+    /// share (at most three tries); else nothing changes. Where no neighbour
+    /// can take a whole chart (a refused merge), several can each take a
+    /// part. Returns how many charts were dissolved.
+    fn absorb_round(&mut self) -> Result<usize, MeshError> {
+        let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
+        let mut order: Vec<(usize, u32, u32)> =
+            self.done.iter().filter(|(_, d)| d.1).map(|(&l, d)| (d.0.faces.len(), d.0.faces[0], l)).collect();
+        order.sort_unstable();
+        let plain = self.options.clone().with_no_flip(false);
+        let mut absorbed = 0;
+        for (_, _, chart) in order {
+            if !passing(&self.done, chart) {
+                continue;
+            }
+            let faces_of_chart = self.done[&chart].0.faces.clone();
+            // Neighbours allowed to take faces; one whose grown map misses the
+            // bound is left out of the next try (at most three tries).
+            let mut allowed: Option<HashSet<u32>> = None;
+            let mut accepted = None;
+            for _ in 0..3 {
+                let Some(trial_result) = self.absorb_trial(chart, &faces_of_chart, allowed.as_ref(), &plain)? else { break };
+                let (trial, reports, trial_uv, failing) = trial_result;
+                if failing.is_empty() {
+                    accepted = Some((trial, reports, trial_uv));
+                    break;
+                }
+                let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
+                if keep.is_empty() {
+                    break;
+                }
+                allowed = Some(keep);
+            }
+            let Some((trial, reports, trial_uv)) = accepted else { continue };
+            let mut active: Vec<u32> = reports.iter().flat_map(|r| r.faces.iter().copied()).collect();
+            active.sort_unstable();
+            for &f in &active {
+                self.uv[f as usize] = trial_uv[f as usize];
+            }
+            self.label = trial;
+            self.done.remove(&chart);
+            for r in reports {
+                let l = self.label[r.faces[0] as usize];
+                self.done.insert(l, (r, true));
+            }
+            absorbed += 1;
+        }
+        Ok(absorbed)
+    }
+
+    /// One try of [`Search::absorb_round`]: grows the passing neighbours of
+    /// `chart` (those in `allowed`, if given) over its faces and solves them.
+    /// Returns the trial labels, the grown charts' reports and UVs and the
+    /// labels of those that miss the bound; `None` if the allowed neighbours
+    /// cannot reach every face of the chart.
+    #[allow(clippy::type_complexity)] // private, one caller
+    fn absorb_trial(
+        &mut self,
+        chart: u32,
+        faces_of_chart: &[u32],
+        allowed: Option<&HashSet<u32>>,
+        plain: &Options,
+    ) -> Result<Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>, HashSet<u32>)>, MeshError> {
+        let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
+        let centroid = |f: u32| {
+            let [p, q, r] = self.faces[f as usize].map(|v| self.positions[v as usize]);
+            [(p[0] + q[0] + r[0]) / 3.0, (p[1] + q[1] + r[1]) / 3.0, (p[2] + q[2] + r[2]) / 3.0]
+        };
+        // A heap of (distance bits, face, label): ties break by face, then label.
+        let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
+        for &f in faces_of_chart {
+            for g in self.neighbours[f as usize].iter().flatten() {
+                let l = self.label[*g as usize];
+                if l != chart && passing(&self.done, l) && allowed.is_none_or(|a| a.contains(&l)) {
+                    heap.push(Reverse((length(sub(centroid(f), centroid(*g))).to_bits(), f, l)));
+                }
+            }
+        }
+        let mut to: HashMap<u32, u32> = HashMap::with_capacity(faces_of_chart.len());
+        while let Some(Reverse((d, f, l))) = heap.pop() {
+            if to.contains_key(&f) {
+                continue;
+            }
+            for &m in self.groups.members(f) {
+                to.insert(m, l);
+            }
+            let d = f64::from_bits(d);
+            for &m in self.groups.members(f) {
+                for g in self.neighbours[m as usize].iter().flatten() {
+                    if self.label[*g as usize] == chart && !to.contains_key(g) {
+                        heap.push(Reverse(((d + length(sub(centroid(*g), centroid(m)))).to_bits(), *g, l)));
+                    }
+                }
+            }
+        }
+        if to.len() != faces_of_chart.len() {
+            return Ok(None);
+        }
+        let mut receivers: Vec<u32> = to.values().copied().collect();
+        receivers.sort_unstable();
+        receivers.dedup();
+        let mut trial = self.label.clone();
+        for (&f, &l) in &to {
+            trial[f as usize] = l;
+        }
+        let mut active: Vec<u32> = faces_of_chart.to_vec();
+        for l in &receivers {
+            active.extend_from_slice(&self.done[l].0.faces);
+        }
+        active.sort_unstable();
+        let seams = border_seams(self.faces, &trial, self.user_seams);
+        let mut trial_uv = self.uv.clone();
+        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new())?;
+        self.add_timings(&reports);
+        let grown = |l: u32| self.done[&l].0.faces.len() + to.values().filter(|&&x| x == l).count();
+        let mut failing = HashSet::new();
+        let mut seen = HashSet::new();
+        for r in &reports {
+            let l = trial[r.faces[0] as usize];
+            // A grown chart that comes back in pieces is no grown chart.
+            if !seen.insert(l) || r.faces.len() != grown(l) || !chart_passes(r, &trial_uv, self.faces, &self.bound) {
+                failing.insert(l);
+            }
+        }
+        if reports.len() != receivers.len() && failing.is_empty() {
+            failing.extend(receivers.iter().copied());
+        }
+        Ok(Some((trial, reports, trial_uv, failing)))
+    }
 }
 
 /// Scales one chart's UVs about their centroid so that its UV area equals its
@@ -769,6 +906,11 @@ pub fn unwrap_charts(
         if search.merge_round()? == 0 && search.untried_pairs() == 0 {
             break;
         }
+    }
+    // Then dissolving charts into their neighbours, once: a second round
+    // dissolved none on the real models and cost as much as the first.
+    if bound.merge_rounds > 0 {
+        search.absorb_round()?;
     }
 
     // Charts in order of their first face, as unwrap orders islands.
