@@ -335,6 +335,26 @@ fn split_by_normals(
     second
 }
 
+/// Angle defect of every vertex of the mesh, 0 on its boundary (edges of
+/// one face or of more than two).
+fn vertex_defects(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<f64> {
+    let angles = crate::geometry::corner_angles(&crate::geometry::corner_lengths(positions, faces));
+    let mut uses: HashMap<(u32, u32), u32> = HashMap::with_capacity(faces.len() * 2);
+    for face in faces {
+        for c in 0..3 {
+            *uses.entry(edge_key(face[c], face[(c + 1) % 3])).or_default() += 1;
+        }
+    }
+    let mut is_boundary = vec![false; positions.len()];
+    for (&(a, b), &n) in &uses {
+        if n != 2 {
+            is_boundary[a as usize] = true;
+            is_boundary[b as usize] = true;
+        }
+    }
+    crate::geometry::angle_defects(positions.len(), faces, &angles, &is_boundary)
+}
+
 /// Whether one chart's map meets the bound: solved, L² within it, nothing
 /// flipped, positive total area (not mirrored), and a UV
 /// boundary that does not cross itself.
@@ -457,9 +477,60 @@ struct Search<'a> {
     refused: HashSet<(u32, u32)>,
     next_label: u32,
     timings: Timings,
+    /// Angle defect of every vertex (0 on the mesh boundary).
+    defect: Vec<f64>,
+    /// Faces around every vertex.
+    valence: Vec<u32>,
 }
 
+/// A chart whose inside holds more net Gaussian curvature than this (in
+/// radians; a hemisphere holds 2π) is split without being solved: no chart
+/// above 4.1 met the default bound on the six real models, and a closed
+/// model's first solves (the whole model, its halves) are the costliest
+/// (docs/DESIGN.md, "Auto Seams").
+const UNSOLVED_SPLIT_CURVATURE: f64 = 2.0 * std::f64::consts::PI;
+
 impl Search<'_> {
+    /// Net Gaussian curvature (the sum of angle defects) of the vertices
+    /// inside a chart (all of whose faces are in it), in absolute value.
+    fn curvature(&self, chart: &[u32]) -> f64 {
+        let mut count: HashMap<u32, u32> = HashMap::with_capacity(chart.len());
+        for &f in chart {
+            for v in self.faces[f as usize] {
+                *count.entry(v).or_default() += 1;
+            }
+        }
+        let mut inside: Vec<u32> = count.into_iter().filter(|&(v, c)| c == self.valence[v as usize]).map(|(v, _)| v).collect();
+        // Summed in vertex order, so the figure does not depend on hashing.
+        inside.sort_unstable();
+        inside.iter().map(|&v| self.defect[v as usize]).sum::<f64>().abs()
+    }
+
+    /// Splits the charts of `active` whose curvature rules out a map within
+    /// the bound ([`UNSOLVED_SPLIT_CURVATURE`]), and their halves, without
+    /// solving them.
+    fn split_unsolvable(&mut self, active: &[u32]) {
+        let mut by_label: HashMap<u32, Vec<u32>> = HashMap::new();
+        for &f in active {
+            by_label.entry(self.label[f as usize]).or_default().push(f);
+        }
+        let mut queue: Vec<Vec<u32>> = by_label.into_values().collect();
+        queue.sort_unstable_by_key(|c| Reverse(c[0]));
+        while let Some(chart) = queue.pop() {
+            if !(self.groups.several(&chart) && self.curvature(&chart) > UNSOLVED_SPLIT_CURVATURE) {
+                continue;
+            }
+            let second = split_by_normals(&chart, &self.normals, &self.areas, &self.neighbours, &self.label, &self.groups);
+            if second.is_empty() {
+                continue;
+            }
+            self.relabel(&chart);
+            self.relabel(&second);
+            let in_second: HashSet<u32> = second.iter().copied().collect();
+            queue.push(chart.into_iter().filter(|f| !in_second.contains(f)).collect());
+            queue.push(second);
+        }
+    }
     /// Adds the per-phase times of one solve's charts (every trial counts:
     /// that is where Auto Seams spends its time); `total` stays the wall time.
     fn add_timings(&mut self, reports: &[IslandReport]) {
@@ -482,6 +553,7 @@ impl Search<'_> {
         let plain = self.options.clone().with_no_flip(false);
         let mut active: Vec<u32> = (0..self.faces.len() as u32).collect();
         while !active.is_empty() {
+            self.split_unsolvable(&active);
             let seams = border_seams(self.faces, &self.label, self.user_seams);
             let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut self.uv, &mut self.duplicates)?;
             self.add_timings(&reports);
@@ -900,6 +972,16 @@ pub fn unwrap_charts(
         duplicates: Vec::new(),
         next_label: 0,
         timings: Timings::default(),
+        defect: vertex_defects(positions, faces),
+        valence: {
+            let mut valence = vec![0u32; positions.len()];
+            for face in faces {
+                for &v in face {
+                    valence[v as usize] += 1;
+                }
+            }
+            valence
+        },
     };
     search.split_until_bounded()?;
     for _ in 0..bound.merge_rounds {
