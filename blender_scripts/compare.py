@@ -133,7 +133,7 @@ def run_mesh(mesh):
 
 # ---- Auto Seams on closed models -----------------------------------------------------------------
 
-AUTO_SEAMS_METHODS = ("ARAP++ Auto Seams", "ARAP++ auto_cut (one chart)", "xatlas", "Smart UV Project")
+AUTO_SEAMS_METHODS = ("ARAP++ Auto Seams", "ARAP++ auto_cut", "xatlas", "Smart UV Project")
 
 
 def auto_seams_rows(mesh):
@@ -148,7 +148,7 @@ def auto_seams_rows(mesh):
             return r.uv, sec, "{} chart(s)".format(len(r.islands))
         return go
 
-    runs = {"ARAP++ Auto Seams": api(auto_seams=True), "ARAP++ auto_cut (one chart)": api(auto_cut=True),
+    runs = {"ARAP++ Auto Seams": api(auto_seams=True), "ARAP++ auto_cut": api(auto_cut=True),
             "xatlas": lambda: cl.run_xatlas(V, F) + ("",), "Smart UV Project": lambda: cl.smart_project(ob, F) + ("",)}
     rows = []
     for method in AUTO_SEAMS_METHODS:

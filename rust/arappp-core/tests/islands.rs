@@ -587,7 +587,7 @@ fn blob_closed_cut_by_its_seams_is_one_disk() {
 }
 
 #[test]
-fn triceratops_needs_auto_cut_and_then_is_one_island() {
+fn triceratops_needs_auto_cut_and_then_is_overlap_free() {
     let Some(mesh) = shared_mesh("triceratops.off") else { return };
     let m = read_mesh(&mesh).unwrap();
     let plain = unwrap(&m.positions, &m.faces, &[], &[], &Options::default()).unwrap();
@@ -600,9 +600,13 @@ fn triceratops_needs_auto_cut_and_then_is_one_island() {
     eprintln!("triceratops cut: {} edges, length {:.3}, tips {:?}", graph.edges.len(), graph.length, graph.tips);
 
     let u = unwrap(&m.positions, &m.faces, &[], &[], &Options::default().with_auto_cut(true).with_no_flip(true)).unwrap();
-    assert_eq!(u.islands.len(), 1);
     assert!(failures(&u).is_empty(), "{:?}", failures(&u));
-    assert_eq!(u.islands[0].auto_seams.len(), graph.edges.len());
+    // The cut disk's map lands on itself here, so the cut is extended (the
+    // disk comes back as a few charts) and keeps every edge of the first cut.
+    assert!(arappp_core::overlaps(&m.faces, &u.corner_uv).unwrap().overlapping.is_empty());
+    let reported: std::collections::HashSet<[u32; 2]> =
+        u.islands.iter().flat_map(|i| i.auto_seams.iter().map(|s| [s[0].min(s[1]), s[0].max(s[1])])).collect();
+    assert!(graph.edges.iter().all(|e| reported.contains(&[e[0].min(e[1]), e[0].max(e[1])])));
     eprintln!("triceratops auto_cut + no_flip: {:?}, time {:.2}s", u.metrics, u.timings.total);
     assert_eq!(flipped(&u), 0);
     let um = u.metrics.expect("unwrapped");
