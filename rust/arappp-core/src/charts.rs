@@ -1102,8 +1102,8 @@ fn face_with_edge(chart: &[u32], faces: &[[u32; 3]], e: [u32; 2]) -> Option<u32>
 /// `options`, a part that still overlaps is split again, at most
 /// [`MEND_SPLITS`] times per island. The parts replace the island in the
 /// returned reports (ordered by first face), each scaled to its surface area
-/// and laid out beside the others; the borders between them are added to
-/// their `auto_seams`. Islands that do not overlap are returned untouched.
+/// and, unless one is pinned, laid out beside the others; the borders between
+/// them and the first cut are added to their `auto_seams`. Islands that do not overlap are returned untouched.
 pub(crate) fn mend_overlaps(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
@@ -1194,7 +1194,12 @@ pub(crate) fn mend_overlaps(
             match_surface_area(positions, faces, &piece.faces, &mut uv);
         }
         let judged: Vec<(IslandReport, bool)> = parts.into_iter().map(|r| (r, true)).collect();
-        shelve(&judged, &mut uv);
+        // Parts stay where their pins put them, and then so do the others: laid
+        // out beside pins far from the origin, they would lose their precision
+        // (the packer lays the charts out in any case).
+        if judged.iter().all(|(r, _)| r.pins == 0) {
+            shelve(&judged, &mut uv);
+        }
         let mut parts: Vec<IslandReport> = judged.into_iter().map(|(r, _)| r).collect();
         // The borders between parts and the island's first cut, each given
         // to the part of the first face that has it, so that no seam is
