@@ -465,7 +465,8 @@ def unwrap(
             no θ map ever won).
         holes: ``"virtual_nodes"`` fills every hole with a virtual node
             (§4.5, approach 2); ``"lscm_init"`` starts from LSCM (approach 1).
-        auto_cut: cut closed and higher-genus islands into disks.
+        auto_cut: cut closed and higher-genus islands into disks; a disk whose
+            map would overlap itself is cut further, into a few charts.
         no_flip: guarantee a map with no flipped face (the core's no-flip
             strategy on top of ARAP++, built on the flip-avoiding line search
             of Smith and Schaefer 2015); ``False`` returns the plain ARAP++

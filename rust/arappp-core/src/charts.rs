@@ -47,7 +47,7 @@ pub const DEFAULT_L2_BOUND: f64 = 1.1;
 /// chart keep limbs whose area shrinks where another grows, since it is an
 /// average. 0.05 is where fandisk, a CAD part, is cut along its creases into
 /// three near-developable charts (area 0.013; at 0.055 to 0.07 it stays at
-/// four charts and 0.046), while the organic models keep 15–19 charts
+/// four charts and 0.046), while the organic models keep 11–19 charts
 /// (docs/DESIGN.md, "Auto Seams").
 pub const DEFAULT_AREA_BOUND: f64 = 0.05;
 
