@@ -11,7 +11,9 @@
 //!    the surface turns most — along creases and round the far side of a
 //!    limb — and both halves are unwrapped again, until every chart passes;
 //! 3. neighbouring charts are merged back while the merged chart still passes
-//!    ([`merge_round`]), because binary splits overshoot.
+//!    ([`merge_round`]), because binary splits overshoot, and then each chart
+//!    is dissolved into its neighbours where they all still pass
+//!    ([`absorb_round`]).
 //!
 //! Every chart that comes back was checked on its final map, so the
 //! guarantees hold by construction; a chart of one (non-degenerate) polygon
@@ -23,7 +25,7 @@ use crate::error::MeshError;
 use crate::global::system::Pin;
 use crate::methods::run::Timings;
 use crate::pipeline::options::Options;
-use crate::pipeline::unwrap::{unwrap, IslandReport, Unwrap};
+use crate::pipeline::unwrap::{unwrap_unmended, IslandReport, Unwrap};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::time::Instant;
@@ -46,7 +48,7 @@ pub const DEFAULT_L2_BOUND: f64 = 1.1;
 /// chart keep limbs whose area shrinks where another grows, since it is an
 /// average. 0.05 is where fandisk, a CAD part, is cut along its creases into
 /// three near-developable charts (area 0.013; at 0.055 to 0.07 it stays at
-/// four charts and 0.046), while the organic models keep 15–19 charts
+/// four charts and 0.046), while the organic models keep 11–19 charts
 /// (docs/DESIGN.md, "Auto Seams").
 pub const DEFAULT_AREA_BOUND: f64 = 0.05;
 
@@ -334,6 +336,26 @@ fn split_by_normals(
     second
 }
 
+/// Angle defect of every vertex of the mesh, 0 on its boundary (edges of
+/// one face or of more than two).
+fn vertex_defects(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<f64> {
+    let angles = crate::mesh::geometry::corner_angles(&crate::mesh::geometry::corner_lengths(positions, faces));
+    let mut uses: HashMap<(u32, u32), u32> = HashMap::with_capacity(faces.len() * 2);
+    for face in faces {
+        for c in 0..3 {
+            *uses.entry(edge_key(face[c], face[(c + 1) % 3])).or_default() += 1;
+        }
+    }
+    let mut is_boundary = vec![false; positions.len()];
+    for (&(a, b), &n) in &uses {
+        if n != 2 {
+            is_boundary[a as usize] = true;
+            is_boundary[b as usize] = true;
+        }
+    }
+    crate::mesh::geometry::angle_defects(positions.len(), faces, &angles, &is_boundary)
+}
+
 /// Whether one chart's map meets the bound: solved, L² within it, nothing
 /// flipped, positive total area (not mirrored), and a UV
 /// boundary that does not cross itself.
@@ -389,7 +411,7 @@ fn solve_charts(
     if opts.solver().fixed_vertex.is_some_and(|v| !used.get(v as usize).copied().unwrap_or(false)) {
         opts.strategy.solver.fixed_vertex = None;
     }
-    let result = unwrap(positions, &sub_faces, &sub_seams, &sub_pins, &opts)?;
+    let result = unwrap_unmended(positions, &sub_faces, &sub_seams, &sub_pins, &opts)?;
     let mut reports = result.islands;
     for report in &mut reports {
         for f in report.faces.iter_mut() {
@@ -456,9 +478,60 @@ struct Search<'a> {
     refused: HashSet<(u32, u32)>,
     next_label: u32,
     timings: Timings,
+    /// Angle defect of every vertex (0 on the mesh boundary).
+    defect: Vec<f64>,
+    /// Faces around every vertex.
+    valence: Vec<u32>,
 }
 
+/// A chart whose inside holds more net Gaussian curvature than this (in
+/// radians; a hemisphere holds 2π) is split without being solved: no chart
+/// above 4.1 met the default bound on the six real models, and a closed
+/// model's first solves (the whole model, its halves) are the costliest
+/// (docs/DESIGN.md, "Auto Seams").
+const UNSOLVED_SPLIT_CURVATURE: f64 = 2.0 * std::f64::consts::PI;
+
 impl Search<'_> {
+    /// Net Gaussian curvature (the sum of angle defects) of the vertices
+    /// inside a chart (all of whose faces are in it), in absolute value.
+    fn curvature(&self, chart: &[u32]) -> f64 {
+        let mut count: HashMap<u32, u32> = HashMap::with_capacity(chart.len());
+        for &f in chart {
+            for v in self.faces[f as usize] {
+                *count.entry(v).or_default() += 1;
+            }
+        }
+        let mut inside: Vec<u32> = count.into_iter().filter(|&(v, c)| c == self.valence[v as usize]).map(|(v, _)| v).collect();
+        // Summed in vertex order, so the figure does not depend on hashing.
+        inside.sort_unstable();
+        inside.iter().map(|&v| self.defect[v as usize]).sum::<f64>().abs()
+    }
+
+    /// Splits the charts of `active` whose curvature rules out a map within
+    /// the bound ([`UNSOLVED_SPLIT_CURVATURE`]), and their halves, without
+    /// solving them.
+    fn split_unsolvable(&mut self, active: &[u32]) {
+        let mut by_label: HashMap<u32, Vec<u32>> = HashMap::new();
+        for &f in active {
+            by_label.entry(self.label[f as usize]).or_default().push(f);
+        }
+        let mut queue: Vec<Vec<u32>> = by_label.into_values().collect();
+        queue.sort_unstable_by_key(|c| Reverse(c[0]));
+        while let Some(chart) = queue.pop() {
+            if !(self.groups.several(&chart) && self.curvature(&chart) > UNSOLVED_SPLIT_CURVATURE) {
+                continue;
+            }
+            let second = split_by_normals(&chart, &self.normals, &self.areas, &self.neighbours, &self.label, &self.groups);
+            if second.is_empty() {
+                continue;
+            }
+            self.relabel(&chart);
+            self.relabel(&second);
+            let in_second: HashSet<u32> = second.iter().copied().collect();
+            queue.push(chart.into_iter().filter(|f| !in_second.contains(f)).collect());
+            queue.push(second);
+        }
+    }
     /// Adds the per-phase times of one solve's charts (every trial counts:
     /// that is where Auto Seams spends its time); `total` stays the wall time.
     fn add_timings(&mut self, reports: &[IslandReport]) {
@@ -481,6 +554,7 @@ impl Search<'_> {
         let plain = self.options.clone().with_no_flip(false);
         let mut active: Vec<u32> = (0..self.faces.len() as u32).collect();
         while !active.is_empty() {
+            self.split_unsolvable(&active);
             let seams = border_seams(self.faces, &self.label, self.user_seams);
             let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut self.uv, &mut self.duplicates)?;
             self.add_timings(&reports);
@@ -635,6 +709,141 @@ impl Search<'_> {
         }
         Ok(merged)
     }
+
+    /// Tries to dissolve every passing chart, smallest first, into the
+    /// passing charts around it: each of its polygons joins the neighbour it
+    /// is nearest to (over the chart's faces, from the shared border), and
+    /// the grown neighbours are solved together (plain ARAP++, as merges
+    /// are). The chart is gone when every grown neighbour still passes; a
+    /// neighbour that misses the bound is left out and the others take its
+    /// share (at most three tries); else nothing changes. Where no neighbour
+    /// can take a whole chart (a refused merge), several can each take a
+    /// part. Returns how many charts were dissolved.
+    fn absorb_round(&mut self) -> Result<usize, MeshError> {
+        let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
+        let mut order: Vec<(usize, u32, u32)> =
+            self.done.iter().filter(|(_, d)| d.1).map(|(&l, d)| (d.0.faces.len(), d.0.faces[0], l)).collect();
+        order.sort_unstable();
+        let plain = self.options.clone().with_no_flip(false);
+        let mut absorbed = 0;
+        for (_, _, chart) in order {
+            if !passing(&self.done, chart) {
+                continue;
+            }
+            let faces_of_chart = self.done[&chart].0.faces.clone();
+            // Neighbours allowed to take faces; one whose grown map misses the
+            // bound is left out of the next try (at most three tries).
+            let mut allowed: Option<HashSet<u32>> = None;
+            let mut accepted = None;
+            for _ in 0..3 {
+                let Some(trial_result) = self.absorb_trial(chart, &faces_of_chart, allowed.as_ref(), &plain)? else { break };
+                let (trial, reports, trial_uv, failing) = trial_result;
+                if failing.is_empty() {
+                    accepted = Some((trial, reports, trial_uv));
+                    break;
+                }
+                let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
+                if keep.is_empty() {
+                    break;
+                }
+                allowed = Some(keep);
+            }
+            let Some((trial, reports, trial_uv)) = accepted else { continue };
+            let mut active: Vec<u32> = reports.iter().flat_map(|r| r.faces.iter().copied()).collect();
+            active.sort_unstable();
+            for &f in &active {
+                self.uv[f as usize] = trial_uv[f as usize];
+            }
+            self.label = trial;
+            self.done.remove(&chart);
+            for r in reports {
+                let l = self.label[r.faces[0] as usize];
+                self.done.insert(l, (r, true));
+            }
+            absorbed += 1;
+        }
+        Ok(absorbed)
+    }
+
+    /// One try of [`Search::absorb_round`]: grows the passing neighbours of
+    /// `chart` (those in `allowed`, if given) over its faces and solves them.
+    /// Returns the trial labels, the grown charts' reports and UVs and the
+    /// labels of those that miss the bound; `None` if the allowed neighbours
+    /// cannot reach every face of the chart.
+    #[allow(clippy::type_complexity)] // private, one caller
+    fn absorb_trial(
+        &mut self,
+        chart: u32,
+        faces_of_chart: &[u32],
+        allowed: Option<&HashSet<u32>>,
+        plain: &Options,
+    ) -> Result<Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>, HashSet<u32>)>, MeshError> {
+        let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
+        let centroid = |f: u32| {
+            let [p, q, r] = self.faces[f as usize].map(|v| self.positions[v as usize]);
+            [(p[0] + q[0] + r[0]) / 3.0, (p[1] + q[1] + r[1]) / 3.0, (p[2] + q[2] + r[2]) / 3.0]
+        };
+        // A heap of (distance bits, face, label): ties break by face, then label.
+        let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
+        for &f in faces_of_chart {
+            for g in self.neighbours[f as usize].iter().flatten() {
+                let l = self.label[*g as usize];
+                if l != chart && passing(&self.done, l) && allowed.is_none_or(|a| a.contains(&l)) {
+                    heap.push(Reverse((length(sub(centroid(f), centroid(*g))).to_bits(), f, l)));
+                }
+            }
+        }
+        let mut to: HashMap<u32, u32> = HashMap::with_capacity(faces_of_chart.len());
+        while let Some(Reverse((d, f, l))) = heap.pop() {
+            if to.contains_key(&f) {
+                continue;
+            }
+            for &m in self.groups.members(f) {
+                to.insert(m, l);
+            }
+            let d = f64::from_bits(d);
+            for &m in self.groups.members(f) {
+                for g in self.neighbours[m as usize].iter().flatten() {
+                    if self.label[*g as usize] == chart && !to.contains_key(g) {
+                        heap.push(Reverse(((d + length(sub(centroid(*g), centroid(m)))).to_bits(), *g, l)));
+                    }
+                }
+            }
+        }
+        if to.len() != faces_of_chart.len() {
+            return Ok(None);
+        }
+        let mut receivers: Vec<u32> = to.values().copied().collect();
+        receivers.sort_unstable();
+        receivers.dedup();
+        let mut trial = self.label.clone();
+        for (&f, &l) in &to {
+            trial[f as usize] = l;
+        }
+        let mut active: Vec<u32> = faces_of_chart.to_vec();
+        for l in &receivers {
+            active.extend_from_slice(&self.done[l].0.faces);
+        }
+        active.sort_unstable();
+        let seams = border_seams(self.faces, &trial, self.user_seams);
+        let mut trial_uv = self.uv.clone();
+        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new())?;
+        self.add_timings(&reports);
+        let grown = |l: u32| self.done[&l].0.faces.len() + to.values().filter(|&&x| x == l).count();
+        let mut failing = HashSet::new();
+        let mut seen = HashSet::new();
+        for r in &reports {
+            let l = trial[r.faces[0] as usize];
+            // A grown chart that comes back in pieces is no grown chart.
+            if !seen.insert(l) || r.faces.len() != grown(l) || !chart_passes(r, &trial_uv, self.faces, &self.bound) {
+                failing.insert(l);
+            }
+        }
+        if reports.len() != receivers.len() && failing.is_empty() {
+            failing.extend(receivers.iter().copied());
+        }
+        Ok(Some((trial, reports, trial_uv, failing)))
+    }
 }
 
 /// Scales one chart's UVs about their centroid so that its UV area equals its
@@ -764,12 +973,27 @@ pub fn unwrap_charts(
         duplicates: Vec::new(),
         next_label: 0,
         timings: Timings::default(),
+        defect: vertex_defects(positions, faces),
+        valence: {
+            let mut valence = vec![0u32; positions.len()];
+            for face in faces {
+                for &v in face {
+                    valence[v as usize] += 1;
+                }
+            }
+            valence
+        },
     };
     search.split_until_bounded()?;
     for _ in 0..bound.merge_rounds {
         if search.merge_round()? == 0 && search.untried_pairs() == 0 {
             break;
         }
+    }
+    // Then dissolving charts into their neighbours, once: a second round
+    // dissolved none on the real models and cost as much as the first.
+    if bound.merge_rounds > 0 {
+        search.absorb_round()?;
     }
 
     // Charts in order of their first face, as unwrap orders islands.
@@ -806,4 +1030,214 @@ pub fn unwrap_charts(
     duplicate_faces.sort_unstable();
     let unwrap = crate::pipeline::unwrap::assemble(positions, faces, uv, islands, duplicate_faces, search.timings, start)?;
     Ok(Charts { unwrap, face_chart, seams: added, seam_length, failed })
+}
+
+/// Most splits spent on one automatically cut island whose map overlaps
+/// itself; what is still overlapping after them is returned as it is (and
+/// reported by the overlap count).
+const MEND_SPLITS: usize = 8;
+
+/// Two boundary edges (input vertex ids) of one island's map that cross, if
+/// its UV boundary crosses itself.
+fn island_crossing(report: &IslandReport, faces: &[[u32; 3]], uv: &[[[f64; 2]; 3]]) -> Option<[[u32; 2]; 2]> {
+    let chart_faces: Vec<[u32; 3]> = report.faces.iter().map(|&f| faces[f as usize]).collect();
+    let chart_uv: Vec<[[f64; 2]; 3]> = report.faces.iter().map(|&f| uv[f as usize]).collect();
+    overlaps(&chart_faces, &chart_uv).ok().and_then(|o| o.overlapping.first().map(|x| x.example_edges))
+}
+
+fn island_overlaps(report: &IslandReport, faces: &[[u32; 3]], uv: &[[[f64; 2]; 3]]) -> bool {
+    island_crossing(report, faces, uv).is_some()
+}
+
+/// Splits a connected chart in two between two seed faces: every face joins
+/// the seed nearer to it over the chart's faces (centroid to centroid), so
+/// both halves are connected and the border runs half-way between the seeds.
+/// Returns the faces of the half around `b` (empty if the seeds coincide).
+fn split_between(
+    chart: &[u32],
+    a: u32,
+    b: u32,
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    neighbours: &[[Option<u32>; 3]],
+    label: &[u32],
+) -> Vec<u32> {
+    if a == b {
+        return Vec::new();
+    }
+    let own = label[a as usize];
+    let centroid = |f: u32| {
+        let [p, q, r] = faces[f as usize].map(|v| positions[v as usize]);
+        [(p[0] + q[0] + r[0]) / 3.0, (p[1] + q[1] + r[1]) / 3.0, (p[2] + q[2] + r[2]) / 3.0]
+    };
+    let mut region: HashMap<u32, (f64, u8)> = HashMap::with_capacity(chart.len());
+    // Distances compared as integers (bits of a non-negative f64): ties
+    // break by face id, so the split does not depend on hashing.
+    let mut heap: BinaryHeap<Reverse<(u64, u32, u8)>> = BinaryHeap::new();
+    heap.push(Reverse((0, a, 0)));
+    heap.push(Reverse((0, b, 1)));
+    while let Some(Reverse((d, f, r))) = heap.pop() {
+        if region.contains_key(&f) {
+            continue;
+        }
+        let d = f64::from_bits(d);
+        region.insert(f, (d, r));
+        for g in neighbours[f as usize].iter().flatten() {
+            if label[*g as usize] == own && !region.contains_key(g) {
+                let step = length(sub(centroid(*g), centroid(f)));
+                heap.push(Reverse(((d + step).to_bits(), *g, r)));
+            }
+        }
+    }
+    chart.iter().copied().filter(|f| region.get(f).is_some_and(|x| x.1 == 1)).collect()
+}
+
+/// The face of `chart` (the smallest id) that has the edge `e`.
+fn face_with_edge(chart: &[u32], faces: &[[u32; 3]], e: [u32; 2]) -> Option<u32> {
+    chart.iter().copied().filter(|&f| faces[f as usize].contains(&e[0]) && faces[f as usize].contains(&e[1])).min()
+}
+
+/// Extends the automatic cut of every island in `islands` whose map in
+/// `corner_uv` overlaps itself: the island is split in two along its normals
+/// (as Auto Seams splits a chart) and both parts are unwrapped again with
+/// `options`, a part that still overlaps is split again, at most
+/// [`MEND_SPLITS`] times per island. The parts replace the island in the
+/// returned reports (ordered by first face), each scaled to its surface area
+/// and, unless one is pinned, laid out beside the others; the borders between
+/// them and the first cut are added to their `auto_seams`. Islands that do not overlap are returned untouched.
+pub(crate) fn mend_overlaps(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    seams: &[[u32; 2]],
+    pins: &[Pin],
+    options: &Options,
+    corner_uv: &mut [[[f64; 2]; 3]],
+    islands: Vec<IslandReport>,
+) -> Result<Vec<IslandReport>, MeshError> {
+    let cut = |r: &IslandReport| r.error.is_none() && !r.auto_seams.is_empty();
+    if !islands.iter().any(|r| cut(r) && island_overlaps(r, faces, corner_uv)) {
+        return Ok(islands);
+    }
+    let groups = Groups::new(None, faces.len())?;
+    let (normals, areas) = face_frames(positions, faces);
+    let user: HashSet<(u32, u32)> = seams.iter().map(|s| edge_key(s[0], s[1])).collect();
+    let mut out = Vec::with_capacity(islands.len());
+    for report in islands {
+        if !(cut(&report) && island_overlaps(&report, faces, corner_uv)) {
+            out.push(report);
+            continue;
+        }
+        // Faces outside the island carry a label of their own, so its
+        // parts' borders are the only new seams.
+        let mut label = vec![u32::MAX; faces.len()];
+        for &f in &report.faces {
+            label[f as usize] = 0;
+        }
+        let mut next_label = 1u32;
+        let original_faces = report.faces.clone();
+        // The automatic cut stays: it is extended, not replaced (without it a
+        // part holding a leg would have to flatten the leg uncut).
+        let original_cut: HashSet<(u32, u32)> = report.auto_seams.iter().map(|s| edge_key(s[0], s[1])).collect();
+        let mut kept_seams: Vec<[u32; 2]> = seams.to_vec();
+        kept_seams.extend(report.auto_seams.iter().copied());
+        // Parts grow over the cut disk, not across its cut, so each part is
+        // one piece of the disk (no sliver cut off between cut and border).
+        let neighbours = face_neighbours(faces, &user.union(&original_cut).copied().collect());
+        // Solved parts that still overlap, each to be split again.
+        let mut queue: Vec<IslandReport> = vec![report];
+        let mut parts: Vec<IslandReport> = Vec::new();
+        let mut uv = corner_uv.to_vec();
+        let mut splits = 0;
+        while let Some(part) = queue.pop() {
+            let second = if splits >= MEND_SPLITS {
+                Vec::new()
+            } else {
+                // Split between the two places that land on each other, so
+                // that they fall into different charts; by normals if that
+                // cannot tell them apart.
+                let at = island_crossing(&part, faces, &uv)
+                    .and_then(|[e, g]| Some((face_with_edge(&part.faces, faces, e)?, face_with_edge(&part.faces, faces, g)?)));
+                let between = at.map(|(a, b)| split_between(&part.faces, a, b, positions, faces, &neighbours, &label)).unwrap_or_default();
+                if between.is_empty() {
+                    split_by_normals(&part.faces, &normals, &areas, &neighbours, &label, &groups)
+                } else {
+                    between
+                }
+            };
+            if second.is_empty() {
+                // Out of tries, or a part of one face: kept as it is, still overlapping.
+                parts.push(part);
+                continue;
+            }
+            splits += 1;
+            for &f in &second {
+                label[f as usize] = next_label;
+            }
+            next_label += 1;
+            let seams = border_seams(faces, &label, &kept_seams);
+            for piece in solve_charts(positions, faces, &part.faces, &seams, pins, options, &mut uv, &mut Vec::new())? {
+                if piece.error.is_none() && island_overlaps(&piece, faces, &uv) {
+                    for &f in &piece.faces {
+                        label[f as usize] = next_label;
+                    }
+                    next_label += 1;
+                    queue.push(piece);
+                } else {
+                    parts.push(piece);
+                }
+            }
+        }
+        if splits == 0 {
+            out.extend(parts);
+            continue;
+        }
+        for piece in parts.iter().filter(|r| r.error.is_none() && r.pins == 0) {
+            match_surface_area(positions, faces, &piece.faces, &mut uv);
+        }
+        let judged: Vec<(IslandReport, bool)> = parts.into_iter().map(|r| (r, true)).collect();
+        // Parts stay where their pins put them, and then so do the others: laid
+        // out beside pins far from the origin, they would lose their precision
+        // (the packer lays the charts out in any case).
+        if judged.iter().all(|(r, _)| r.pins == 0) {
+            shelve(&judged, &mut uv);
+        }
+        let mut parts: Vec<IslandReport> = judged.into_iter().map(|(r, _)| r).collect();
+        // The borders between parts and the island's first cut, each given
+        // to the part of the first face that has it, so that no seam is
+        // counted twice.
+        let mut part_of = vec![u32::MAX; faces.len()];
+        for (k, piece) in parts.iter().enumerate() {
+            for &f in &piece.faces {
+                part_of[f as usize] = k as u32;
+            }
+        }
+        let mut first: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut island_faces = original_faces;
+        island_faces.sort_unstable();
+        for &f in &island_faces {
+            let face = faces[f as usize];
+            for c in 0..3 {
+                let key = edge_key(face[c], face[(c + 1) % 3]);
+                match first.get(&key) {
+                    Some(&g) if (part_of[g as usize] != part_of[f as usize] || original_cut.contains(&key)) && !user.contains(&key) => {
+                        let piece = &mut parts[part_of[g as usize] as usize];
+                        piece.auto_seams.push([key.0, key.1]);
+                        piece.auto_seam_length += length(sub(positions[key.0 as usize], positions[key.1 as usize]));
+                    }
+                    Some(_) => {}
+                    None => {
+                        first.insert(key, f);
+                    }
+                }
+            }
+        }
+        for piece in &parts {
+            for &f in &piece.faces {
+                corner_uv[f as usize] = if piece.error.is_none() { uv[f as usize] } else { [[0.0; 2]; 3] };
+            }
+        }
+        out.extend(parts);
+    }
+    out.sort_by_key(|r| r.faces[0]);
+    Ok(out)
 }

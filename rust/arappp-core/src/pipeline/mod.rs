@@ -1,6 +1,8 @@
-//! Layer 8, the pipeline: the front door [`unwrap`](unwrap::unwrap), its options, and Auto Seams charts.
+//! Layer 8, the pipeline: the front door [`unwrap`](front_door::unwrap), the island pipeline behind it, its
+//! options, and Auto Seams charts.
 //! Uses only the layers below (docs/DESIGN.md, "Layers").
 
 pub mod charts;
+pub mod front_door;
 pub mod options;
 pub mod unwrap;

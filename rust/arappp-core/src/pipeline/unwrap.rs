@@ -115,25 +115,26 @@ pub struct Unwrap {
     pub timings: Timings,
 }
 
-/// Unwraps `faces` (F×3 over `positions` V×3, cut along `seams` S×2 of
-/// vertex ids) with ARAP++, holding `pins` exactly.
-///
-/// Returns `Err` only for input that no island could survive: invalid
-/// options, an out-of-range face index, an empty mesh, a seam that is not an edge, an invalid pin (out of range, on no
-/// face, non-finite, or the same vertex pinned to two UVs). An island that
-/// fails is reported in [`Unwrap::islands`] and never blocks the others.
-/// Faces on the same three vertices ([`Unwrap::duplicate_faces`]) are
-/// islands of one face each; a face that repeats a vertex is an island of
-/// its own that fails with [`MeshError::RepeatedVertexInFace`], and the faces
-/// around a vertex with a non-finite coordinate fail together with
-/// [`MeshError::NonFiniteCoordinate`], the rest of the mesh unwrapped.
-pub fn unwrap(
+/// The islands of `unwrap` solved, before overlapping automatic cuts are
+/// extended and the result assembled: per-corner UVs (#F), one report per
+/// island, the duplicate faces, and when the call started.
+pub(crate) struct Solved {
+    pub(crate) corner_uv: Vec<[[f64; 2]; 3]>,
+    pub(crate) islands: Vec<IslandReport>,
+    duplicate_faces: Vec<Vec<u32>>,
+    start: Instant,
+}
+
+/// The front door's work up to the mending of overlapping automatic cuts
+/// (`crate::pipeline::front_door::unwrap`): validation, islands, and every
+/// island solved in parallel.
+pub(crate) fn solve_islands(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
     seams: &[[u32; 2]],
     pins: &[Pin],
     options: &Options,
-) -> Result<Unwrap, MeshError> {
+) -> Result<Solved, MeshError> {
     let start = Instant::now();
     options.validate()?;
     if positions.is_empty() || faces.is_empty() {
@@ -166,18 +167,37 @@ pub fn unwrap(
         .collect();
 
     let mut corner_uv = vec![[[0.0; 2]; 3]; faces.len()];
-    let mut timings = Timings::default();
     for (report, uv) in &outcomes {
-        // Every phase summed over islands; `total` stays the call's wall time.
-        timings.add(&report.timings);
         if report.error.is_none() {
             for (i, &f) in report.faces.iter().enumerate() {
                 corner_uv[f as usize] = uv[i];
             }
         }
     }
-    let islands = outcomes.into_iter().map(|o| o.0).collect();
-    assemble(positions, faces, corner_uv, islands, duplicate_faces, timings, start)
+    let islands: Vec<IslandReport> = outcomes.into_iter().map(|o| o.0).collect();
+    Ok(Solved { corner_uv, islands, duplicate_faces, start })
+}
+
+/// The [`Unwrap`] of solved islands.
+pub(crate) fn finish(positions: &[[f64; 3]], faces: &[[u32; 3]], solved: Solved) -> Result<Unwrap, MeshError> {
+    let mut timings = Timings::default();
+    for report in &solved.islands {
+        // Every phase summed over islands; `total` stays the call's wall time.
+        timings.add(&report.timings);
+    }
+    assemble(positions, faces, solved.corner_uv, solved.islands, solved.duplicate_faces, timings, solved.start)
+}
+
+/// The front door without extending overlapping automatic cuts: what Auto
+/// Seams calls, as it judges and splits every chart itself.
+pub(crate) fn unwrap_unmended(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    seams: &[[u32; 2]],
+    pins: &[Pin],
+    options: &Options,
+) -> Result<Unwrap, MeshError> {
+    finish(positions, faces, solve_islands(positions, faces, seams, pins, options)?)
 }
 
 /// The [`Unwrap`] of islands that are solved and whose UVs are in `corner_uv`:
