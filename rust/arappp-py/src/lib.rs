@@ -47,8 +47,8 @@ impl From<core::MeshError> for Failure {
     }
 }
 
-/// The variant name of a core error, taken from its derived `Debug` so new
-/// variants need no change here.
+/// A `MeshError` exception with `kind` (the core's `MeshError::kind`, or the
+/// binding's own kind for input it refuses before the core) and no element.
 fn mesh_error(py: Python<'_>, message: String, kind: &str) -> PyErr {
     let err = MeshError::new_err(message);
     // Setting an attribute on a fresh exception instance cannot fail in
