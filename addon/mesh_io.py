@@ -15,7 +15,7 @@ n-gons (``mesh_triangles``); triangles and quads come with the bulk read.
 import numpy as np
 
 
-class Island:
+class SelectionIsland:
     """One UV island: selected faces connected across non-seam edges."""
 
     __slots__ = ("obj_name", "faces", "error", "corners", "uv", "lo", "hi", "tri_corners", "metrics",
@@ -345,7 +345,7 @@ def collect_islands(mesh, obj_name):
                                              seam=mesh.seam, edge_count=mesh.n_edges,
                                              return_duplicates=True)
     mesh.duplicates = [g.tolist() for g in duplicates]
-    return [Island(obj_name, faces, k + 1) for k, faces in enumerate(groups)]
+    return [SelectionIsland(obj_name, faces, k + 1) for k, faces in enumerate(groups)]
 
 
 def mesh_triangles(bm, mesh):

@@ -74,7 +74,7 @@ class CoreInput:
 
 
 def core_input(mesh, islands):
-    """``CoreInput`` of ``islands`` (``mesh_io.Island``) of ``mesh``; ``mesh_triangles`` must have run."""
+    """``CoreInput`` of ``islands`` (``mesh_io.SelectionIsland``) of ``mesh``; ``mesh_triangles`` must have run."""
     n_isl = len(islands)
     faces = np.concatenate([isl.faces for isl in islands]).astype(np.int64)
     n_faces = np.array([len(isl.faces) for isl in islands], dtype=np.int64)

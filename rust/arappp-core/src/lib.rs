@@ -58,7 +58,7 @@ pub use analysis::{metrics, overlap};
 pub use global::factor;
 pub use injectivity::polish;
 pub use local::{fitting, flatten, weights};
-pub use mesh::{cut, cutgraph, face_islands, generate, geometry, io, islands, topology};
+pub use mesh::{cut, cut_islands, cutgraph, face_islands, generate, geometry, io, topology};
 pub use methods::{arap, init, lscm};
 /// [`methods::solver`], with the one-shot [`arappp`] that was defined there.
 pub mod solver {

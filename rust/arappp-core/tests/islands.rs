@@ -1,11 +1,11 @@
-//! Seams, islands, pins and automatic cuts: cut.rs, islands.rs,
+//! Seams, islands, pins and automatic cuts: cut.rs, cut_islands.rs,
 //! cutgraph.rs and unwrap.rs. Generated meshes cover everything; the shared
 //! meshes (../shared/meshes) add real ones and are skipped when absent.
 
 use arappp_core::cut::cut_along_seams;
+use arappp_core::cut_islands::cut_islands;
 use arappp_core::cutgraph::{auto_cut, cut_graph};
 use arappp_core::io::{read_mesh, read_seams};
-use arappp_core::islands::islands;
 use arappp_core::{arappp, unwrap, MeshError, Options, Topology, Unwrap};
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -221,7 +221,7 @@ fn cylinder_cut_along_a_line_is_one_disk() {
     // Every vertex of the seam line (m + 1, both ends on a boundary) gets one copy more.
     assert_eq!(cut.vertex_count(), p.len() + m + 1);
     assert_eq!(cut.seam_count, m);
-    let parts = islands(&cut);
+    let parts = cut_islands(&cut);
     assert_eq!(parts.len(), 1);
     disk_check(parts[0].vertex_count(), &parts[0].faces).unwrap();
     // Uncut it is an annulus: genus 0, two loops.
@@ -237,7 +237,7 @@ fn grid_cut_across_splits_in_two() {
     let seams: Vec<[u32; 2]> = (0..ny).map(|j| [(j * (nx + 1) + 3) as u32, ((j + 1) * (nx + 1) + 3) as u32]).collect();
     let cut = cut_along_seams(p.len(), &f, &seams).unwrap();
     assert_eq!(cut.vertex_count(), p.len() + ny + 1);
-    let parts = islands(&cut);
+    let parts = cut_islands(&cut);
     assert_eq!(parts.len(), 2);
     assert_eq!(parts[0].faces.len(), 2 * 3 * ny);
     assert_eq!(parts[1].faces.len(), 2 * (nx - 3) * ny);
@@ -267,7 +267,7 @@ fn two_components_give_two_islands() {
     f.extend(f2.iter().map(|t| t.map(|v| v + offset)));
     let cut = cut_along_seams(p.len(), &f, &[]).unwrap();
     assert_eq!(cut.vertex_count(), p.len());
-    let parts = islands(&cut);
+    let parts = cut_islands(&cut);
     assert_eq!(parts.len(), 2);
     assert_eq!(parts[1].face_ids[0] as usize, 72);
 
@@ -568,7 +568,7 @@ fn blob_closed_cut_by_its_seams_is_one_disk() {
     let m = read_mesh(&mesh).unwrap();
     let seams = read_seams(&sel).unwrap();
     let cut = cut_along_seams(m.positions.len(), &m.faces, &seams).unwrap();
-    let parts = islands(&cut);
+    let parts = cut_islands(&cut);
     assert_eq!(parts.len(), 1);
     disk_check(parts[0].vertex_count(), &parts[0].faces).unwrap();
     let u = unwrap(&m.positions, &m.faces, &seams, &[], &Options::default()).unwrap();

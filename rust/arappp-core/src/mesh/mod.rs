@@ -2,10 +2,10 @@
 //! Uses only `error` (docs/DESIGN.md, "Layers").
 
 pub mod cut;
+pub mod cut_islands;
 pub mod cutgraph;
 pub mod face_islands;
 pub mod generate;
 pub mod geometry;
 pub mod io;
-pub mod islands;
 pub mod topology;

@@ -334,7 +334,7 @@ fn boundary_loops(ring_offsets: &[u32], ring_vertices: &[u32], is_boundary: &[bo
 
 /// Connected components of faces sharing a vertex (union-find): the
 /// component of every face (length F) and the component count. Needs no
-/// validation, so [`crate::mesh::islands`] uses it on a cut mesh.
+/// validation, so [`crate::mesh::cut_islands`] uses it on a cut mesh.
 pub fn face_components(vertex_count: usize, faces: &[[u32; 3]]) -> (Vec<u32>, usize) {
     let mut parent: Vec<u32> = (0..vertex_count as u32).collect();
     fn find(p: &mut [u32], mut x: u32) -> u32 {

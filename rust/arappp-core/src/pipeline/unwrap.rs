@@ -3,7 +3,7 @@
 //!
 //! The pipeline: validate the global input, set apart the faces that cannot
 //! belong to a surface (duplicates, faces repeating a vertex: one island
-//! each), [`cut_along_seams`], split into [`islands`], then per island (in parallel, each failure contained):
+//! each), [`cut_along_seams`], split into [`cut_islands`], then per island (in parallel, each failure contained):
 //! orientation check, [`Topology::new`], automatic cut of closed and
 //! higher-genus islands ([`auto_cut`]) or a [`MeshError::ClosedIsland`]
 //! naming it, pins, and ARAP++ ([`crate::strategies::dispatch::arappp`], which dispatches
@@ -31,8 +31,8 @@ use crate::analysis::metrics::{distortion, Metrics};
 use crate::error::MeshError;
 pub use crate::global::system::Pin;
 use crate::mesh::cut::{cut_along_seams, CutMesh};
+use crate::mesh::cut_islands::{cut_islands, orientation, CutIsland};
 use crate::mesh::cutgraph::{auto_cut, hole_cut, CutGraph};
-use crate::mesh::islands::{islands, orientation, Island};
 use crate::methods::run::{IterationRecord, Timings};
 use crate::pipeline::options::Options;
 use crate::strategies::dispatch::{arappp_with_pins, arappp_with_topology};
@@ -229,7 +229,7 @@ pub(crate) fn assemble(
 /// A piece of the input to unwrap on its own.
 enum Part {
     /// Connected faces after the cut at seams and non-manifold edges.
-    Island(Island),
+    Island(CutIsland),
     /// One face set apart because it duplicates `duplicate_of`, unwrapped alone.
     Alone { face: u32, duplicate_of: Vec<u32> },
     /// Faces that cannot be laid out at all: one repeating a vertex, or those
@@ -266,7 +266,7 @@ fn split_islands(positions: &[[f64; 3]], faces: &[[u32; 3]], seams: &[[u32; 2]])
     let bad_vertex = |f: &[u32; 3]| f.iter().copied().filter(|&v| !finite(v)).min();
     if groups.is_empty() && !faces.iter().any(|f| repeats(f) || bad_vertex(f).is_some()) {
         let cut = cut_along_seams(vertex_count, faces, seams)?;
-        return Ok((islands(&cut).into_iter().map(Part::Island).collect(), groups));
+        return Ok((cut_islands(&cut).into_iter().map(Part::Island).collect(), groups));
     }
     let mut apart: Vec<Option<Part>> = faces.iter().map(|_| None).collect();
     for group in &groups {
@@ -319,7 +319,7 @@ fn split_islands(positions: &[[f64; 3]], faces: &[[u32; 3]], seams: &[[u32; 2]])
     let mut parts: Vec<Part> = Vec::new();
     if !kept_faces.is_empty() {
         let cut = cut_along_seams(vertex_count, &kept_faces, &kept_seams)?;
-        for mut island in islands(&cut) {
+        for mut island in cut_islands(&cut) {
             for id in island.face_ids.iter_mut() {
                 *id = kept[*id as usize];
             }
@@ -366,7 +366,8 @@ fn alone_unwrap(
     options: &Options,
 ) -> (IslandReport, Vec<[[f64; 2]; 3]>) {
     let corners = faces[face as usize];
-    let island = Island { faces: vec![[0, 1, 2]], face_ids: vec![face], cut_vertex: corners.to_vec(), original_vertex: corners.to_vec() };
+    let island =
+        CutIsland { faces: vec![[0, 1, 2]], face_ids: vec![face], cut_vertex: corners.to_vec(), original_vertex: corners.to_vec() };
     let (mut report, uv) = island_unwrap(index, &island, input_positions, pin_uv, options);
     report.duplicate_of = duplicate_of.to_vec();
     (report, uv)
@@ -414,7 +415,7 @@ fn pin_table(vertex_count: usize, faces: &[[u32; 3]], pins: &[Pin]) -> Result<Ve
 /// One island, start to finish: its report and per-corner UVs (local face order).
 fn island_unwrap(
     index: usize,
-    island: &Island,
+    island: &CutIsland,
     input_positions: &[[f64; 3]],
     pin_uv: &[Option<[f64; 2]>],
     options: &Options,
@@ -436,7 +437,7 @@ fn island_unwrap(
 /// Validates, cuts if needed, pins and solves one island; per-corner UVs in local face order.
 fn solve_island(
     index: usize,
-    island: &Island,
+    island: &CutIsland,
     positions: &[[f64; 3]],
     pin_uv: &[Option<[f64; 2]>],
     options: &Options,
@@ -517,7 +518,7 @@ fn solve_island(
 
 /// Rewrites the vertex and face ids of an island's error into input ids.
 /// `to_island` maps the vertices of an automatically cut island back to the island's.
-fn to_input_ids(e: MeshError, island: &Island, to_island: Option<&[u32]>) -> MeshError {
+fn to_input_ids(e: MeshError, island: &CutIsland, to_island: Option<&[u32]>) -> MeshError {
     let v = |x: u32| -> u32 {
         let in_island = to_island.map_or(Some(x), |m| m.get(x as usize).copied());
         in_island.and_then(|i| island.original_vertex.get(i as usize).copied()).unwrap_or(x)

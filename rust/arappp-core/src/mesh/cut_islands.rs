@@ -14,7 +14,7 @@ use crate::mesh::topology::face_components;
 /// Local face `i` is input face `face_ids[i]` with the same corner order, so
 /// corner `(i, c)` of the island is corner `(face_ids[i], c)` of the input.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Island {
+pub struct CutIsland {
     /// Faces over local vertices, F_i×3.
     pub faces: Vec<[u32; 3]>,
     /// Input face of every local face, increasing (input face order), length F_i.
@@ -26,7 +26,7 @@ pub struct Island {
     pub original_vertex: Vec<u32>,
 }
 
-impl Island {
+impl CutIsland {
     pub fn vertex_count(&self) -> usize {
         self.cut_vertex.len()
     }
@@ -47,7 +47,7 @@ impl Island {
 /// Local vertices keep the order of the cut mesh, so a mesh that is one
 /// island with every vertex used and no seam comes back with its own
 /// numbering (local = input ids).
-pub fn islands(cut: &CutMesh) -> Vec<Island> {
+pub fn cut_islands(cut: &CutMesh) -> Vec<CutIsland> {
     let (component, count) = face_components(cut.vertex_count(), &cut.faces);
     let mut face_ids: Vec<Vec<u32>> = vec![Vec::new(); count];
     for (f, &k) in component.iter().enumerate() {
@@ -65,7 +65,7 @@ pub fn islands(cut: &CutMesh) -> Vec<Island> {
             }
             let faces = ids.iter().map(|&f| cut.faces[f as usize].map(|v| local[v as usize])).collect();
             let original_vertex = cut_vertex.iter().map(|&v| cut.original_vertex[v as usize]).collect();
-            Island { faces, face_ids: ids, cut_vertex, original_vertex }
+            CutIsland { faces, face_ids: ids, cut_vertex, original_vertex }
         })
         .collect()
 }
@@ -78,7 +78,7 @@ pub fn islands(cut: &CutMesh) -> Vec<Island> {
 /// face of its component (all `false` for a consistently oriented mesh), or
 /// [`MeshError::NonOrientable`] naming the face where the walk came back
 /// with the opposite orientation (a Möbius strip, a Klein bottle).
-/// Local face ids: map them to input ids with [`Island::face_ids`].
+/// Local face ids: map them to input ids with [`CutIsland::face_ids`].
 pub fn orientation(faces: &[[u32; 3]]) -> Result<Vec<bool>, MeshError> {
     // (min, max, forward?, face)
     let mut half: Vec<(u32, u32, bool, u32)> = Vec::with_capacity(faces.len() * 3);
@@ -150,7 +150,7 @@ mod tests {
     #[test]
     fn two_triangles_on_a_seam_are_two_islands() {
         let cut = cut_along_seams(4, &[[0, 1, 2], [2, 1, 3]], &[[1, 2]]).unwrap();
-        let parts = islands(&cut);
+        let parts = cut_islands(&cut);
         assert_eq!(parts.len(), 2);
         assert_eq!(parts[0].faces, vec![[0, 1, 2]]);
         assert_eq!(parts[1].faces, vec![[1, 2, 0]]);
