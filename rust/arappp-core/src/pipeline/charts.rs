@@ -719,50 +719,115 @@ impl Search<'_> {
     /// share (at most three tries); else nothing changes. Where no neighbour
     /// can take a whole chart (a refused merge), several can each take a
     /// part. Returns how many charts were dissolved.
+    ///
+    /// The next few charts in that order are tried in parallel on the same
+    /// state and accepted in order. A trial reads only its chart's
+    /// neighbourhood (the chart and the charts beside it) and accepting one
+    /// changes only its own, so a trial stays valid unless an accepted
+    /// chart before it in the batch has a neighbourhood that meets its own;
+    /// the first one that does is tried again in the next batch. Most trials
+    /// are refused and change nothing, so the charts are the same as trying
+    /// them one by one.
     fn absorb_round(&mut self) -> Result<usize, MeshError> {
+        use rayon::prelude::*;
         let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
         let mut order: Vec<(usize, u32, u32)> =
             self.done.iter().filter(|(_, d)| d.1).map(|(&l, d)| (d.0.faces.len(), d.0.faces[0], l)).collect();
         order.sort_unstable();
         let plain = self.options.clone().with_no_flip(false);
+        let width = rayon::current_num_threads().max(1);
         let mut absorbed = 0;
-        for (_, _, chart) in order {
-            if !passing(&self.done, chart) {
-                continue;
+        let mut next = 0;
+        while next < order.len() {
+            // (index in `order`, chart, its neighbourhood now).
+            let mut batch: Vec<(usize, u32, HashSet<u32>)> = Vec::new();
+            let mut k = next;
+            while k < order.len() && batch.len() < width {
+                let chart = order[k].2;
+                if passing(&self.done, chart) {
+                    batch.push((k, chart, self.neighbourhood(chart)));
+                }
+                k += 1;
             }
-            let faces_of_chart = self.done[&chart].0.faces.clone();
-            // Neighbours allowed to take faces; one whose grown map misses the
-            // bound is left out of the next try (at most three tries).
-            let mut allowed: Option<HashSet<u32>> = None;
-            let mut accepted = None;
-            for _ in 0..3 {
-                let Some(trial_result) = self.absorb_trial(chart, &faces_of_chart, allowed.as_ref(), &plain)? else { break };
-                let (trial, reports, trial_uv, failing) = trial_result;
-                if failing.is_empty() {
-                    accepted = Some((trial, reports, trial_uv));
+            next = k;
+            let this = &*self;
+            let outcomes: Vec<_> = batch.par_iter().map(|(_, chart, _)| this.absorb_chart(*chart, &plain)).collect();
+            let mut changed: HashSet<u32> = HashSet::new();
+            for ((at, chart, around), outcome) in batch.into_iter().zip(outcomes) {
+                if !around.is_disjoint(&changed) {
+                    next = at;
                     break;
                 }
-                let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
-                if keep.is_empty() {
-                    break;
+                let (accepted, timings) = outcome?;
+                for t in &timings {
+                    let total = self.timings.total;
+                    self.timings.add(t);
+                    self.timings.total = total;
                 }
-                allowed = Some(keep);
+                let Some((trial, reports, trial_uv)) = accepted else { continue };
+                for r in &reports {
+                    for &f in &r.faces {
+                        self.uv[f as usize] = trial_uv[f as usize];
+                    }
+                }
+                // Only the chart's own faces change label: the trial's other
+                // labels are the batch's state, which an earlier accepted
+                // chart may have changed outside this neighbourhood.
+                for &f in &self.done[&chart].0.faces {
+                    self.label[f as usize] = trial[f as usize];
+                }
+                self.done.remove(&chart);
+                for r in reports {
+                    let l = self.label[r.faces[0] as usize];
+                    self.done.insert(l, (r, true));
+                }
+                changed.extend(around);
+                absorbed += 1;
             }
-            let Some((trial, reports, trial_uv)) = accepted else { continue };
-            let mut active: Vec<u32> = reports.iter().flat_map(|r| r.faces.iter().copied()).collect();
-            active.sort_unstable();
-            for &f in &active {
-                self.uv[f as usize] = trial_uv[f as usize];
-            }
-            self.label = trial;
-            self.done.remove(&chart);
-            for r in reports {
-                let l = self.label[r.faces[0] as usize];
-                self.done.insert(l, (r, true));
-            }
-            absorbed += 1;
         }
         Ok(absorbed)
+    }
+
+    /// A chart's label and the labels of the charts beside it: all that an
+    /// absorb trial of it reads and all that accepting it changes.
+    fn neighbourhood(&self, chart: u32) -> HashSet<u32> {
+        let mut around: HashSet<u32> = HashSet::from([chart]);
+        for &f in &self.done[&chart].0.faces {
+            for g in self.neighbours[f as usize].iter().flatten() {
+                around.insert(self.label[*g as usize]);
+            }
+        }
+        around
+    }
+
+    /// The tries of [`Search::absorb_round`] for one chart, on the state as
+    /// it is: the accepted trial's labels, reports and UVs, if one passed,
+    /// and the timings of every chart every try solved.
+    #[allow(clippy::type_complexity)] // private, one caller
+    fn absorb_chart(
+        &self,
+        chart: u32,
+        plain: &Options,
+    ) -> Result<(Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>)>, Vec<Timings>), MeshError> {
+        let faces_of_chart = &self.done[&chart].0.faces;
+        // Neighbours allowed to take faces; one whose grown map misses the
+        // bound is left out of the next try (at most three tries).
+        let mut allowed: Option<HashSet<u32>> = None;
+        let mut trials = Vec::new();
+        for _ in 0..3 {
+            let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain)? else { break };
+            let (trial, reports, trial_uv, failing) = trial_result;
+            trials.extend(reports.iter().map(|r| r.timings));
+            if failing.is_empty() {
+                return Ok((Some((trial, reports, trial_uv)), trials));
+            }
+            let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
+            if keep.is_empty() {
+                break;
+            }
+            allowed = Some(keep);
+        }
+        Ok((None, trials))
     }
 
     /// One try of [`Search::absorb_round`]: grows the passing neighbours of
@@ -772,7 +837,7 @@ impl Search<'_> {
     /// cannot reach every face of the chart.
     #[allow(clippy::type_complexity)] // private, one caller
     fn absorb_trial(
-        &mut self,
+        &self,
         chart: u32,
         faces_of_chart: &[u32],
         allowed: Option<&HashSet<u32>>,
@@ -828,7 +893,6 @@ impl Search<'_> {
         let seams = border_seams(self.faces, &trial, self.user_seams);
         let mut trial_uv = self.uv.clone();
         let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new())?;
-        self.add_timings(&reports);
         let grown = |l: u32| self.done[&l].0.faces.len() + to.values().filter(|&&x| x == l).count();
         let mut failing = HashSet::new();
         let mut seen = HashSet::new();
