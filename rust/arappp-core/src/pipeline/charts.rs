@@ -814,16 +814,26 @@ impl Search<'_> {
         // bound is left out of the next try (at most three tries).
         let mut allowed: Option<HashSet<u32>> = None;
         let mut trials = Vec::new();
+        // Grown charts that passed in an earlier try, by their sorted faces:
+        // a neighbour whose share is the same in the next try is not solved
+        // again (a chart's solve depends on its faces alone).
+        let mut solved: HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)> = HashMap::new();
         for _ in 0..3 {
-            let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain)? else { break };
-            let (trial, reports, trial_uv, failing) = trial_result;
-            trials.extend(reports.iter().map(|r| r.timings));
+            let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain, &solved)? else { break };
+            let (trial, reports, trial_uv, failing, timings) = trial_result;
+            trials.extend(timings);
             if failing.is_empty() {
                 return Ok((Some((trial, reports, trial_uv)), trials));
             }
             let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
             if keep.is_empty() {
                 break;
+            }
+            for r in reports.iter().filter(|r| keep.contains(&trial[r.faces[0] as usize])) {
+                let mut key = r.faces.clone();
+                key.sort_unstable();
+                let uv = r.faces.iter().map(|&f| trial_uv[f as usize]).collect();
+                solved.insert(key, (r.clone(), uv));
             }
             allowed = Some(keep);
         }
@@ -833,8 +843,9 @@ impl Search<'_> {
     /// One try of [`Search::absorb_round`]: grows the passing neighbours of
     /// `chart` (those in `allowed`, if given) over its faces and solves them.
     /// Returns the trial labels, the grown charts' reports and UVs and the
-    /// labels of those that miss the bound; `None` if the allowed neighbours
-    /// cannot reach every face of the chart.
+    /// labels of those that miss the bound, and the timings of the charts it
+    /// solved; `None` if the allowed neighbours cannot reach every face of
+    /// the chart. A grown chart found in `solved` is taken from there.
     #[allow(clippy::type_complexity)] // private, one caller
     fn absorb_trial(
         &self,
@@ -842,7 +853,8 @@ impl Search<'_> {
         faces_of_chart: &[u32],
         allowed: Option<&HashSet<u32>>,
         plain: &Options,
-    ) -> Result<Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>, HashSet<u32>)>, MeshError> {
+        solved: &HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)>,
+    ) -> Result<Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>, HashSet<u32>, Vec<Timings>)>, MeshError> {
         let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
         let centroid = |f: u32| {
             let [p, q, r] = self.faces[f as usize].map(|v| self.positions[v as usize]);
@@ -885,14 +897,32 @@ impl Search<'_> {
         for (&f, &l) in &to {
             trial[f as usize] = l;
         }
-        let mut active: Vec<u32> = faces_of_chart.to_vec();
+        let mut trial_uv = self.uv.clone();
+        let mut known = Vec::new();
+        let mut active: Vec<u32> = Vec::new();
         for l in &receivers {
-            active.extend_from_slice(&self.done[l].0.faces);
+            let mut grown: Vec<u32> =
+                self.done[l].0.faces.iter().copied().chain(to.iter().filter(|(_, &x)| x == *l).map(|(&f, _)| f)).collect();
+            grown.sort_unstable();
+            match solved.get(&grown) {
+                Some((report, uv)) => {
+                    for (&f, t) in report.faces.iter().zip(uv) {
+                        trial_uv[f as usize] = *t;
+                    }
+                    known.push(report.clone());
+                }
+                None => active.extend_from_slice(&grown),
+            }
         }
         active.sort_unstable();
-        let seams = border_seams(self.faces, &trial, self.user_seams);
-        let mut trial_uv = self.uv.clone();
-        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new())?;
+        let mut reports = if active.is_empty() {
+            Vec::new()
+        } else {
+            let seams = border_seams(self.faces, &trial, self.user_seams);
+            solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new())?
+        };
+        let timings: Vec<Timings> = reports.iter().map(|r| r.timings).collect();
+        reports.extend(known);
         let grown = |l: u32| self.done[&l].0.faces.len() + to.values().filter(|&&x| x == l).count();
         let mut failing = HashSet::new();
         let mut seen = HashSet::new();
@@ -906,7 +936,7 @@ impl Search<'_> {
         if reports.len() != receivers.len() && failing.is_empty() {
             failing.extend(receivers.iter().copied());
         }
-        Ok(Some((trial, reports, trial_uv, failing)))
+        Ok(Some((trial, reports, trial_uv, failing, timings)))
     }
 }
 
