@@ -1242,6 +1242,9 @@ pub(crate) fn mend_overlaps(
         let mut parts: Vec<IslandReport> = Vec::new();
         let mut uv = corner_uv.to_vec();
         let mut splits = 0;
+        // The solves of the maps that overlapped and were split: their work is
+        // the mending's cost, so it stays in the island's stage times.
+        let mut discarded = Timings::default();
         while let Some(part) = queue.pop() {
             let second = if splits >= MEND_SPLITS {
                 Vec::new()
@@ -1264,6 +1267,7 @@ pub(crate) fn mend_overlaps(
                 continue;
             }
             splits += 1;
+            discarded.add(&part.timings);
             for &f in &second {
                 label[f as usize] = next_label;
             }
@@ -1296,6 +1300,9 @@ pub(crate) fn mend_overlaps(
             shelve(&judged, &mut uv);
         }
         let mut parts: Vec<IslandReport> = judged.into_iter().map(|(r, _)| r).collect();
+        if let Some(piece) = parts.first_mut() {
+            piece.timings.add(&discarded);
+        }
         // The borders between parts and the island's first cut, each given
         // to the part of the first face that has it, so that no seam is
         // counted twice.
