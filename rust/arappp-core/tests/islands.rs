@@ -135,21 +135,8 @@ fn holed_plate(holes: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
 }
 
 fn compact(p: Vec<[f64; 3]>, f: Vec<[u32; 3]>) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let mut map = vec![u32::MAX; p.len()];
-    let mut q = Vec::new();
-    let f = f
-        .iter()
-        .map(|face| {
-            face.map(|v| {
-                if map[v as usize] == u32::MAX {
-                    map[v as usize] = q.len() as u32;
-                    q.push(p[v as usize]);
-                }
-                map[v as usize]
-            })
-        })
-        .collect();
-    (q, f)
+    let g = arappp_core::generate::compact(&p, &f);
+    (g.positions, g.faces)
 }
 
 /// A Möbius strip: n quads around, the band glued back with a half twist.

@@ -42,21 +42,8 @@ fn grid_with_holes(nx: usize, ny: usize, holes: &[[usize; 4]], height: f64) -> (
 }
 
 fn compact(pts: Vec<[f64; 3]>, faces: Vec<[u32; 3]>) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let mut map = vec![u32::MAX; pts.len()];
-    let mut out = Vec::new();
-    let faces = faces
-        .into_iter()
-        .map(|f| {
-            f.map(|v| {
-                if map[v as usize] == u32::MAX {
-                    map[v as usize] = out.len() as u32;
-                    out.push(pts[v as usize]);
-                }
-                map[v as usize]
-            })
-        })
-        .collect();
-    (out, faces)
+    let g = arappp_core::generate::compact(&pts, &faces);
+    (g.positions, g.faces)
 }
 
 /// An annulus between an outer ring of `m_out` vertices (radius 3) and an
