@@ -131,12 +131,7 @@ fn holed_plate(holes: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         f.push([y, xb, yb]);
     }
     // Drop unused vertices (hole interiors have none, but keep it general).
-    compact(p, f)
-}
-
-fn compact(p: Vec<[f64; 3]>, f: Vec<[u32; 3]>) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let g = arappp_core::generate::compact(&p, &f);
-    (g.positions, g.faces)
+    arappp_core::generate::compact_points(&p, &f)
 }
 
 /// A Möbius strip: n quads around, the band glued back with a half twist.

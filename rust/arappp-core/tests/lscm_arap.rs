@@ -49,25 +49,7 @@ fn grid(nx: usize, ny: usize, jitter: f64, seed: u64, keep: impl Fn(usize, usize
             }
         }
     }
-    compact(pts, faces)
-}
-
-fn compact<P: Copy>(pts: Vec<P>, faces: Vec<[u32; 3]>) -> (Vec<P>, Vec<[u32; 3]>) {
-    let mut map = vec![u32::MAX; pts.len()];
-    let mut out = Vec::new();
-    let faces = faces
-        .into_iter()
-        .map(|f| {
-            f.map(|v| {
-                if map[v as usize] == u32::MAX {
-                    map[v as usize] = out.len() as u32;
-                    out.push(pts[v as usize]);
-                }
-                map[v as usize]
-            })
-        })
-        .collect();
-    (out, faces)
+    arappp_core::generate::compact_points(&pts, &faces)
 }
 
 /// Planar points placed on a tilted plane in 3D, so nothing relies on z = 0.

@@ -38,12 +38,7 @@ fn grid_with_holes(nx: usize, ny: usize, holes: &[[usize; 4]], height: f64) -> (
             }
         }
     }
-    compact(pos, faces)
-}
-
-fn compact(pts: Vec<[f64; 3]>, faces: Vec<[u32; 3]>) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let g = arappp_core::generate::compact(&pts, &faces);
-    (g.positions, g.faces)
+    arappp_core::generate::compact_points(&pos, &faces)
 }
 
 /// An annulus between an outer ring of `m_out` vertices (radius 3) and an

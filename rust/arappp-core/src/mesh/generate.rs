@@ -125,7 +125,14 @@ pub fn sphere_cap(n: usize, half_angle: f64) -> Generated {
 
 /// Drops unreferenced vertices and renumbers faces.
 pub fn compact(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Generated {
-    let mut map = vec![u32::MAX; positions.len()];
+    let (positions, faces) = compact_points(positions, faces);
+    Generated { positions, faces }
+}
+
+/// [`compact`] for points of any kind (2D layouts as well as 3D positions):
+/// the referenced points in order of first use, and the faces renumbered.
+pub fn compact_points<P: Copy>(points: &[P], faces: &[[u32; 3]]) -> (Vec<P>, Vec<[u32; 3]>) {
+    let mut map = vec![u32::MAX; points.len()];
     let mut out = Vec::new();
     let faces = faces
         .iter()
@@ -133,13 +140,13 @@ pub fn compact(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Generated {
             f.map(|v| {
                 if map[v as usize] == u32::MAX {
                     map[v as usize] = out.len() as u32;
-                    out.push(positions[v as usize]);
+                    out.push(points[v as usize]);
                 }
                 map[v as usize]
             })
         })
         .collect();
-    Generated { positions: out, faces }
+    (out, faces)
 }
 
 /// A closed genus-1 torus: `n_major` × `n_minor` quads, two triangles each,
