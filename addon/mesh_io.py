@@ -471,20 +471,25 @@ def bm_faces(bm, faces):
     return [table[i] for i in np.asarray(faces).tolist()]
 
 
-def write_uvs(islands, bm, uv_layer, mesh):
+def write_uvs(islands, bm, uv_layer, mesh, written=True):
     """Write the UVs of ``islands`` (of one mesh) into its BMesh, corner by corner.
 
     Returns the (corners, 2) float32 UVs the mesh then holds at every corner of the islands'
-    faces (other rows 0), or None when some of those corners kept an old UV this did not read.
+    faces (other rows 0), or None when some of those corners kept an old UV this did not read,
+    or when ``written`` is False (a caller that packs next re-reads them anyway).
     """
     from collections import deque
     from itertools import chain, compress, repeat
     from operator import attrgetter, getitem
-    uv = np.zeros((mesh.n_corners, 2), dtype=np.float64)
+    # u and v in separate arrays: the write below consumes them column by column, so no
+    # interleaved copy is made and taken apart again.
+    u = np.zeros(mesh.n_corners, dtype=np.float64)
+    v = np.zeros(mesh.n_corners, dtype=np.float64)
     have = np.zeros(mesh.n_corners, dtype=bool)
     face_mask = np.zeros(mesh.n_faces, dtype=bool)
     for island in islands:
-        uv[island.corners] = island.uv
+        u[island.corners] = island.uv[:, 0]
+        v[island.corners] = island.uv[:, 1]
         have[island.corners] = True
         face_mask[island.faces] = True
     every_face = bool(face_mask.all())
@@ -496,21 +501,23 @@ def write_uvs(islands, bm, uv_layer, mesh):
         # consumed: two lists of them cost a fifth of the whole write. The walk is a chain of
         # C iterators (loops, their UV layer item, setattr), no Python bytecode per corner: a
         # third faster than a for loop.
-        sel = uv if every_face else uv[corner_mask]
-        values = zip(memoryview(np.ascontiguousarray(sel[:, 0])), memoryview(np.ascontiguousarray(sel[:, 1])))
+        su, sv = (u, v) if every_face else (u[corner_mask], v[corner_mask])
+        values = zip(memoryview(su), memoryview(sv))
         faces = bm.faces if every_face else compress(bm.faces, face_mask.tolist())
         loops = chain.from_iterable(map(attrgetter("loops"), faces))
         deque(map(setattr, map(getitem, loops, repeat(uv_layer)), repeat("uv"), values), maxlen=0)
+        if not written:
+            return None
         # What BMesh stores: each float64 rounded to float32, as numpy rounds.
-        return uv.astype(np.float32)
+        return np.stack([u, v], axis=1).astype(np.float32)
     bm.faces.ensure_lookup_table()
     table = bm.faces
     start = mesh.face_start
     for island in islands:
         fs = mesh.face_of_corner[island.corners]
-        for c, fi, u, v in zip(island.corners.tolist(), fs.tolist(),
-                               island.uv[:, 0].tolist(), island.uv[:, 1].tolist()):
-            table[fi].loops[c - int(start[fi])][uv_layer].uv = (u, v)
+        for c, fi, cu, cv in zip(island.corners.tolist(), fs.tolist(),
+                                 island.uv[:, 0].tolist(), island.uv[:, 1].tolist()):
+            table[fi].loops[c - int(start[fi])][uv_layer].uv = (cu, cv)
     return None
 
 
@@ -526,14 +533,30 @@ def select_uvs(bm, uv_layer, islands, mesh, select_face):
 
 def count_flipped(island, uv):
     """Triangles whose written UVs (``uv``: the mesh's, per corner) have negative signed area."""
+    return flipped_and_finite(island, uv, None)[0]
+
+
+def flipped_and_finite(island, uv, mesh):
+    """(``count_flipped``, whether every corner of the island's faces has a finite UV), from one
+    gather of the triangles' corners. With ``mesh`` None the second is not computed (None).
+
+    The triangles' corners are a subset of the faces' corners; when they are as many (the
+    island's ``corners``, each once), they are all of them, so the gather answers both.
+    """
     tc = island.tri_corners
     if tc is None or len(tc) == 0:
-        return 0
+        return 0, (None if mesh is None else uvs_finite(island, uv, mesh))
     t = uv[tc].astype(np.float64)
     ax, ay = t[:, 0, 0], t[:, 0, 1]
     bx, by = t[:, 1, 0], t[:, 1, 1]
     cx, cy = t[:, 2, 0], t[:, 2, 1]
-    return int(np.count_nonzero((bx - ax) * (cy - ay) - (by - ay) * (cx - ax) < 0.0))
+    flipped = int(np.count_nonzero((bx - ax) * (cy - ay) - (by - ay) * (cx - ax) < 0.0))
+    if mesh is None:
+        return flipped, None
+    corners = island.corners
+    if corners is not None and len(corners) == int(mesh.face_len[island.faces].sum()):
+        return flipped, bool(np.isfinite(t).all())
+    return flipped, uvs_finite(island, uv, mesh)
 
 
 def uvs_finite(island, uv, mesh):

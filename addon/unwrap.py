@@ -509,7 +509,8 @@ def unwrap_objects(context, objects=None, report=None, show_summary=True, **sett
     # The UVs each mesh holds after the write, for the report; None where it must re-read them.
     wrote = []
     for ob, bm, uv_layer, mesh, ok in written:
-        wrote.append(mesh_io.write_uvs(ok, bm, uv_layer, mesh) if ok else None)
+        # With packing next, the report re-reads the packed UVs: no need to keep what was written.
+        wrote.append(mesh_io.write_uvs(ok, bm, uv_layer, mesh, written=not s["pack_islands"]) if ok else None)
         # Auto Seams' cuts become the mesh's seams, for the artist to see, edit and re-unwrap.
         mesh_io.mark_seams(bm, [e for isl in ok for e in isl.chart_seams])
         bmesh.update_edit_mesh(ob.data, loop_triangles=False, destructive=False)
@@ -619,8 +620,9 @@ def _report(written, failed, seconds, show_summary, options, s, wrote, reports):
             n_ok += 1
             n_faces += len(island.faces)
             n_tris += island.tri_count
-            flipped += mesh_io.count_flipped(island, uv)
-            finite = finite and mesh_io.uvs_finite(island, uv, mesh)
+            island_flipped, island_finite = mesh_io.flipped_and_finite(island, uv, mesh)
+            flipped += island_flipped
+            finite = finite and island_finite
             for key in ("angle", "area", "l2_stretch"):
                 val = (island.metrics or {}).get(key)
                 if val is not None:

@@ -244,6 +244,12 @@ def fmt_mb(x):
     return "{:.0f}".format(x)
 
 
+def per_face_kb(r):
+    """(total, added) KB per face of a run: its peak RSS over its faces, and the peak's increment
+    over the RSS just before the call over its faces (MB · 1024 / faces)."""
+    return r["peak_mb"] * 1024 / r["faces"], (r["peak_mb"] - r["rss_before_mb"]) * 1024 / r["faces"]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--worker", nargs=2, metavar=("METHOD", "FACES"), help=argparse.SUPPRESS)
@@ -360,6 +366,15 @@ def report(results, args, out, load, real=()):
             cells.append("{} ({})".format(fmt_mb(r["peak_mb"]), fmt_mb(r["rss_before_mb"]))
                          if r is not None and "peak_mb" in r else "-")
         lines.append("| {} | {} |".format(m, " | ".join(cells)))
+    lines += ["", "## KB per face: total peak / added by the call", "",
+              "The process's peak RSS over the faces, and the peak's increment over the RSS just before the call "
+              "over the faces (MB · 1024 / faces).", "", header, "|---" * (1 + len(sizes)) + "|"]
+    for m in args.methods:
+        cells = []
+        for n in sizes:
+            r = cell.get((m, n))
+            cells.append("{:.2f} / {:.2f}".format(*per_face_kb(r)) if r is not None and "peak_mb" in r else "-")
+        lines.append("| {} | {} |".format(m, " | ".join(cells)))
     lines += ["", "## Quality of the same maps (area distortion / flipped faces)", "", header,
               "|---" * (1 + len(sizes)) + "|"]
     for m in args.methods:
@@ -384,10 +399,16 @@ def report(results, args, out, load, real=()):
     for m in (ref, "ARAP++ arappp.unwrap"):
         r = cell.get((m, 1_000_000))
         if r and "seconds" in r:
-            per_face = (r["peak_mb"] * 1024) / r["faces"]
-            lines.append("- {} faces, {}: {:.2f} s (goal ≤ 6 s: {}), peak {:.0f} MB = {:.2f} KB per face "
-                         "(goal ≤ 2 KB: {}).".format(r["faces"], m, r["seconds"], "met" if r["seconds"] <= 6 else "missed",
-                                                   r["peak_mb"], per_face, "met" if per_face <= 2 else "missed"))
+            # KB per face two ways: the process's whole peak RSS (Blender, its mesh and edit mesh,
+            # the interpreter and the benchmark's own arrays included) over the faces, and the
+            # increment of the peak over the RSS just before the call (what the call itself adds).
+            total, added = per_face_kb(r)
+            lines.append("- {} faces, {}: {:.2f} s (goal ≤ 6 s: {}); peak {:.0f} MB = {:.2f} KB per face of total "
+                         "peak (goal ≤ 2 KB: {}), +{:.0f} MB over the {:.0f} MB before the call = {:.2f} KB per face "
+                         "added by the call (goal ≤ 2 KB: {}).".format(
+                             r["faces"], m, r["seconds"], "met" if r["seconds"] <= 6 else "missed", r["peak_mb"], total,
+                             "met" if total <= 2 else "missed", r["peak_mb"] - r["rss_before_mb"], r["rss_before_mb"],
+                             added, "met" if added <= 2 else "missed"))
     skipped = [r for r in results if "skipped" in r]
     if skipped:
         lines += ["", "Skipped (predicted over {:.0f} s from the previous sizes by a power law): ".format(args.limit)

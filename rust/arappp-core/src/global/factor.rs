@@ -57,7 +57,13 @@ fn buffer(req: StackReq) -> Result<MemBuffer, MeshError> {
 impl Factorization {
     /// Sparse LU of a general matrix.
     pub fn lu(n: usize, triplets: &[Triplet<usize, usize, f64>]) -> Result<Factorization, MeshError> {
-        let a = sparse_matrix(n, triplets)?;
+        Factorization::lu_of(&sparse_matrix(n, triplets)?)
+    }
+
+    /// Sparse LU of an assembled square matrix (a caller that builds `a` once can free its
+    /// triplets before the factorization, whose fill is the peak of memory).
+    pub fn lu_of(a: &SparseColMat<usize, f64>) -> Result<Factorization, MeshError> {
+        let n = a.nrows();
         let err = |e: &dyn std::fmt::Debug| MeshError::Factorization(format!("LU: {e:?}"));
         let symbolic = factorize_symbolic_lu(a.symbolic(), Default::default()).map_err(|e| err(&e))?;
         let mut numeric = NumericLu::new();
@@ -75,7 +81,12 @@ impl Factorization {
     /// Sparse Cholesky of a symmetric positive-definite matrix given by both
     /// triangles (only the lower one is read).
     pub fn cholesky(n: usize, triplets: &[Triplet<usize, usize, f64>]) -> Result<Factorization, MeshError> {
-        let a = sparse_matrix(n, triplets)?;
+        Factorization::cholesky_of(&sparse_matrix(n, triplets)?)
+    }
+
+    /// Sparse Cholesky of an assembled symmetric positive-definite matrix (see [`Factorization::lu_of`]).
+    pub fn cholesky_of(a: &SparseColMat<usize, f64>) -> Result<Factorization, MeshError> {
+        let n = a.nrows();
         let err = |e: &dyn std::fmt::Debug| MeshError::Factorization(format!("Cholesky: {e:?}"));
         let symbolic =
             factorize_symbolic_cholesky(a.symbolic(), Side::Lower, SymmetricOrdering::Amd, Default::default()).map_err(|e| err(&e))?;

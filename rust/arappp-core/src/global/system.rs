@@ -3,7 +3,7 @@
 //! fixed set, and its solve for u and v together.
 
 use crate::error::MeshError;
-use crate::global::factor::Factorization;
+use crate::global::factor::{sparse_matrix, Factorization};
 use crate::mesh::topology::Topology;
 use faer::sparse::Triplet;
 use faer::Mat;
@@ -109,13 +109,17 @@ impl GlobalPhase {
             }
             triplets.push(Triplet::new(r, r, diag));
         }
+        // Assembled, the triplets go before the factorization's fill is allocated.
+        let matrix = sparse_matrix(free.len(), &triplets)?;
+        drop(triplets);
         let mut factor = match system {
-            GlobalSystem::Eq6 => Factorization::lu(free.len(), &triplets)?,
+            GlobalSystem::Eq6 => Factorization::lu_of(&matrix)?,
             // Negative cotan weights can make the symmetric matrix indefinite: fall back to LU.
             GlobalSystem::Symmetric | GlobalSystem::Auto => {
-                Factorization::cholesky(free.len(), &triplets).or_else(|_| Factorization::lu(free.len(), &triplets))?
+                Factorization::cholesky_of(&matrix).or_else(|_| Factorization::lu_of(&matrix))?
             }
         };
+        drop(matrix);
         // πᵀT = 0 with π_f = 1: for the free columns, Aᵀπ' = −(row f of T), one transposed solve.
         let left_null = if fixed.len() == 1 && system == GlobalSystem::Eq6 {
             let f = fixed[0] as usize;

@@ -4,7 +4,7 @@
 //! bijection (Tutte 1963, Floater 2003), which makes it the flip-free start.
 
 use crate::error::MeshError;
-use crate::global::factor::Factorization;
+use crate::global::factor::{sparse_matrix, Factorization};
 use crate::mesh::topology::Topology;
 use faer::sparse::Triplet;
 use faer::Mat;
@@ -131,11 +131,15 @@ fn convex_combination_map(
         // Normalised weights sum to 1; the symmetrised ones need not.
         triplets.push(Triplet::new(r, r, if twin.is_some() { diag } else { 1.0 }));
     }
+    // Assembled, the triplets go before the factorization's fill is allocated.
+    let matrix = sparse_matrix(free.len(), &triplets)?;
+    drop(triplets);
     let mut factor = match twin {
         // Positive weights and at least one boundary neighbour somewhere: positive definite.
-        Some(_) => Factorization::cholesky(free.len(), &triplets).or_else(|_| Factorization::lu(free.len(), &triplets))?,
-        None => Factorization::lu(free.len(), &triplets)?,
+        Some(_) => Factorization::cholesky_of(&matrix).or_else(|_| Factorization::lu_of(&matrix))?,
+        None => Factorization::lu_of(&matrix)?,
     };
+    drop(matrix);
     factor.solve_in_place(rhs.as_mut());
     for (r, &i) in free.iter().enumerate() {
         uv[i] = [rhs[(r, 0)], rhs[(r, 1)]];

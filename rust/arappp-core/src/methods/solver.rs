@@ -256,33 +256,13 @@ impl Solver {
         );
         let sp_weights = sp_weights.unwrap_or_else(|| weights.clone());
 
-        let n_slots = topo.ring_vertices.len();
-        let mut slot_vertex = vec![0u32; n_slots];
-        let mut next_slot = vec![0u32; n_slots];
-        let mut prev_slot = vec![0u32; n_slots];
-        for i in 0..topo.vertex_count {
-            let (a, b) = (topo.ring_offsets[i] as usize, topo.ring_offsets[i + 1] as usize);
-            for s in a..b {
-                slot_vertex[s] = i as u32;
-                next_slot[s] = if s + 1 < b { s as u32 + 1 } else { a as u32 };
-                prev_slot[s] = if s > a { s as u32 - 1 } else { b as u32 - 1 };
-            }
-        }
         let face_area: Vec<f64> = lengths.iter().map(|&l| triangle_area(l)).collect();
-        let mut pinv = vec![[0.0; 4]; n_slots];
-        let mut slot_area = vec![0.0; n_slots];
-        for s in 0..n_slots {
-            if topo.ring_faces[s] == NO_FACE {
-                continue;
-            }
-            slot_area[s] = face_area[topo.ring_faces[s] as usize];
-            let (p, q) = (flat[s], flat[next_slot[s] as usize]);
-            let det = p[0] * q[1] - q[0] * p[1];
-            // Mollified lengths keep det > 0 unless a scaled wedge reaches π.
-            pinv[s] = if det.abs() > 0.0 { [q[1] / det, -q[0] / det, -p[1] / det, p[0] / det] } else { [0.0; 4] };
-        }
         let total_area: f64 = face_area.iter().sum();
         let defects = angle_defects(topo.vertex_count, faces, &angles, &topo.is_boundary);
+        // The peak of the set-up is the two factorizations below, side by side: what the
+        // iterations need is made after them, and the intrinsic geometry is dropped before
+        // (the ring geometry once the fixed-vertex search beside them has read it).
+        drop((lengths, angles));
         let symmetric_start =
             || crate::methods::init::initial_map_symmetric(&topo, positions, &sp_weights, &twin, &topo.boundary_loops[0], total_area);
         // Floater's map needs one boundary loop; several take LSCM (§4.5 approach 1).
@@ -326,6 +306,7 @@ impl Solver {
         };
         let (init_uv, global) = rayon::join(timed_start_map, || {
             let candidates = fixed_vertex_candidates(&topo, &geom, &defects);
+            drop(geom);
             let first_fixed = fixed_set_of(pins, options, &candidates, topo.vertex_count, 0)?;
             let t = Instant::now();
             GlobalPhase::new(&topo, &weights, &twin, options.global_system, &first_fixed)
@@ -333,6 +314,31 @@ impl Solver {
         });
         let (init_uv, start_map_seconds) = init_uv?;
         let (global, factor_seconds, candidates) = global?;
+        let n_slots = topo.ring_vertices.len();
+        let mut slot_vertex = vec![0u32; n_slots];
+        let mut next_slot = vec![0u32; n_slots];
+        let mut prev_slot = vec![0u32; n_slots];
+        for i in 0..topo.vertex_count {
+            let (a, b) = (topo.ring_offsets[i] as usize, topo.ring_offsets[i + 1] as usize);
+            for s in a..b {
+                slot_vertex[s] = i as u32;
+                next_slot[s] = if s + 1 < b { s as u32 + 1 } else { a as u32 };
+                prev_slot[s] = if s > a { s as u32 - 1 } else { b as u32 - 1 };
+            }
+        }
+        let mut pinv = vec![[0.0; 4]; n_slots];
+        let mut slot_area = vec![0.0; n_slots];
+        for s in 0..n_slots {
+            if topo.ring_faces[s] == NO_FACE {
+                continue;
+            }
+            slot_area[s] = face_area[topo.ring_faces[s] as usize];
+            let (p, q) = (flat[s], flat[next_slot[s] as usize]);
+            let det = p[0] * q[1] - q[0] * p[1];
+            // Mollified lengths keep det > 0 unless a scaled wedge reaches π.
+            pinv[s] = if det.abs() > 0.0 { [q[1] / det, -q[0] / det, -p[1] / det, p[0] / det] } else { [0.0; 4] };
+        }
+        drop(face_area);
         let mut solver = Solver {
             positions: positions.to_vec(),
             faces: faces.to_vec(),
