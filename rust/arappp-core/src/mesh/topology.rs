@@ -10,6 +10,7 @@
 //! next vertex along its boundary loop and `j_{d-1}` the previous one.
 
 use crate::error::MeshError;
+use rayon::slice::ParallelSliceMut;
 
 /// Marks "no face" in [`Topology::ring_faces`].
 pub const NO_FACE: u32 = u32::MAX;
@@ -180,7 +181,8 @@ pub(crate) fn sorted_face_keys(faces: &[[u32; 3]]) -> Vec<([u32; 3], u32)> {
             (k, f as u32)
         })
         .collect();
-    keyed.sort_unstable();
+    // Keys are distinct (the face id is in them), so any sort gives this order.
+    keyed.par_sort_unstable();
     keyed
 }
 
@@ -206,7 +208,8 @@ fn edge_table(faces: &[[u32; 3]]) -> Result<usize, MeshError> {
             half.push((a.min(b), a.max(b), a < b, f as u32));
         }
     }
-    half.sort_unstable();
+    // Distinct keys (the face id is in them): the parallel sort gives the sequential one's order.
+    half.par_sort_unstable();
     let mut edges = 0;
     let mut s = 0;
     while s < half.len() {
