@@ -531,14 +531,10 @@ def select_uvs(bm, uv_layer, islands, mesh, select_face):
         select_face(f, uv_layer)
 
 
-def count_flipped(island, uv):
-    """Triangles whose written UVs (``uv``: the mesh's, per corner) have negative signed area."""
-    return flipped_and_finite(island, uv, None)[0]
-
-
 def flipped_and_finite(island, uv, mesh):
-    """(``count_flipped``, whether every corner of the island's faces has a finite UV), from one
-    gather of the triangles' corners. With ``mesh`` None the second is not computed (None).
+    """(triangles whose written UVs (``uv``: the mesh's, per corner) have negative signed area,
+    whether every corner of the island's faces has a finite UV), from one gather of the
+    triangles' corners. With ``mesh`` None the second is not computed (None).
 
     The triangles' corners are a subset of the faces' corners; when they are as many (the
     island's ``corners``, each once), they are all of them, so the gather answers both.
