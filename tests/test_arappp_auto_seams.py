@@ -155,16 +155,7 @@ def test_real_closed_models_meet_every_bound(shared_mesh, name):
     check_charts(v, f, arappp.unwrap(v, f, auto_seams=True))
 
 
-# Measured with the defaults (area bound 0.05, 16 merge rounds, then dissolving charts into their
-# neighbours): spot keeps 14 charts against xatlas's 39, over a third; every other goal holds on them.
-CHART_COUNT_MISSES = {
-    "spot.obj": "14 charts against xatlas's 39: one over a third",
-}
-
-
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="known: " + CHART_COUNT_MISSES[n]))
-    if n in CHART_COUNT_MISSES else n for n in REAL])
+@pytest.mark.parametrize("name", REAL)
 def test_real_closed_models_against_xatlas(shared_mesh, name):
     """At most a third of xatlas's charts, at most its seam length, at most 1.5x its area distortion."""
     v, f = shared_mesh(f"real/{name}")

@@ -453,6 +453,28 @@ fn border_seams(faces: &[[u32; 3]], label: &[u32], user: &[[u32; 2]]) -> Vec<[u3
     out
 }
 
+/// Which neighbour a face of a dissolved chart joins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Share {
+    /// The nearest over the chart's faces from the shared border.
+    Nearest,
+    /// The one whose mean normal the face deviates least from.
+    Normals,
+}
+
+impl Share {
+    /// Tries of one way of sharing, each without the neighbours that missed
+    /// the bound in the one before. Normals get two: with a third, homer
+    /// lost three charts for 11 % more area distortion of the whole map
+    /// (docs/DESIGN.md, "Auto Seams").
+    fn tries(self) -> usize {
+        match self {
+            Share::Nearest => 3,
+            Share::Normals => 2,
+        }
+    }
+}
+
 /// State of the search: a label per face and, per chart label, whether the
 /// chart passed and its report.
 struct Search<'a> {
@@ -716,7 +738,9 @@ impl Search<'_> {
     /// the grown neighbours are solved together (plain ARAP++, as merges
     /// are). The chart is gone when every grown neighbour still passes; a
     /// neighbour that misses the bound is left out and the others take its
-    /// share (at most three tries); else nothing changes. Where no neighbour
+    /// share (at most three tries); if none passes, each polygon joins the
+    /// neighbour whose mean normal it is closest to instead (two more tries,
+    /// [`Share`]); else nothing changes. Where no neighbour
     /// can take a whole chart (a refused merge), several can each take a
     /// part. Returns how many charts were dissolved.
     ///
@@ -810,32 +834,37 @@ impl Search<'_> {
         plain: &Options,
     ) -> Result<(Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>)>, Vec<Timings>), MeshError> {
         let faces_of_chart = &self.done[&chart].0.faces;
-        // Neighbours allowed to take faces; one whose grown map misses the
-        // bound is left out of the next try (at most three tries).
-        let mut allowed: Option<HashSet<u32>> = None;
         let mut trials = Vec::new();
         // Grown charts that passed in an earlier try, by their sorted faces:
         // a neighbour whose share is the same in the next try is not solved
         // again (a chart's solve depends on its faces alone).
         let mut solved: HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)> = HashMap::new();
-        for _ in 0..3 {
-            let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain, &solved)? else { break };
-            let (trial, reports, trial_uv, failing, timings) = trial_result;
-            trials.extend(timings);
-            if failing.is_empty() {
-                return Ok((Some((trial, reports, trial_uv)), trials));
+        // Faces go to the nearest neighbour first; where no try of that
+        // passes, to the neighbour whose normals they are closest to, so the
+        // new borders run where the surface turns, as the split's do.
+        for share in [Share::Nearest, Share::Normals] {
+            // Neighbours allowed to take faces; one whose grown map misses
+            // the bound is left out of the next try.
+            let mut allowed: Option<HashSet<u32>> = None;
+            for _ in 0..share.tries() {
+                let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain, &solved, share)? else { break };
+                let (trial, reports, trial_uv, failing, timings) = trial_result;
+                trials.extend(timings);
+                if failing.is_empty() {
+                    return Ok((Some((trial, reports, trial_uv)), trials));
+                }
+                let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
+                if keep.is_empty() {
+                    break;
+                }
+                for r in reports.iter().filter(|r| keep.contains(&trial[r.faces[0] as usize])) {
+                    let mut key = r.faces.clone();
+                    key.sort_unstable();
+                    let uv = r.faces.iter().map(|&f| trial_uv[f as usize]).collect();
+                    solved.insert(key, (r.clone(), uv));
+                }
+                allowed = Some(keep);
             }
-            let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
-            if keep.is_empty() {
-                break;
-            }
-            for r in reports.iter().filter(|r| keep.contains(&trial[r.faces[0] as usize])) {
-                let mut key = r.faces.clone();
-                key.sort_unstable();
-                let uv = r.faces.iter().map(|&f| trial_uv[f as usize]).collect();
-                solved.insert(key, (r.clone(), uv));
-            }
-            allowed = Some(keep);
         }
         Ok((None, trials))
     }
@@ -846,6 +875,7 @@ impl Search<'_> {
     /// labels of those that miss the bound, and the timings of the charts it
     /// solved; `None` if the allowed neighbours cannot reach every face of
     /// the chart. A grown chart found in `solved` is taken from there.
+    /// `share` says which neighbour each face joins.
     #[allow(clippy::type_complexity)] // private, one caller
     fn absorb_trial(
         &self,
@@ -854,19 +884,51 @@ impl Search<'_> {
         allowed: Option<&HashSet<u32>>,
         plain: &Options,
         solved: &HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)>,
+        share: Share,
     ) -> Result<Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>, HashSet<u32>, Vec<Timings>)>, MeshError> {
         let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
         let centroid = |f: u32| {
             let [p, q, r] = self.faces[f as usize].map(|v| self.positions[v as usize]);
             [(p[0] + q[0] + r[0]) / 3.0, (p[1] + q[1] + r[1]) / 3.0, (p[2] + q[2] + r[2]) / 3.0]
         };
-        // A heap of (distance bits, face, label): ties break by face, then label.
+        let takes = |l: u32| l != chart && passing(&self.done, l) && allowed.is_none_or(|a| a.contains(&l));
+        // Mean normal of every neighbour that may take faces (the proxy of
+        // Variational Shape Approximation, as in the split).
+        let mut proxy: HashMap<u32, [f64; 3]> = HashMap::new();
+        if share == Share::Normals {
+            for &f in faces_of_chart {
+                for g in self.neighbours[f as usize].iter().flatten() {
+                    let l = self.label[*g as usize];
+                    if takes(l) && !proxy.contains_key(&l) {
+                        let mut sum = [0.0; 3];
+                        // Summed in face order, so the proxy does not depend on hashing.
+                        for &h in &self.done[&l].0.faces {
+                            for k in 0..3 {
+                                sum[k] += self.areas[h as usize] * self.normals[h as usize][k];
+                            }
+                        }
+                        proxy.insert(l, normalized(sum));
+                    }
+                }
+            }
+        }
+        // Nearest: the distance over the chart from the shared border,
+        // centroid to centroid. Normals: the L^{2,1} cost a_f·|n_f − p|² of
+        // the face against the neighbour's proxy.
+        let key = |d: f64, from: u32, f: u32, l: u32| match share {
+            Share::Nearest => d + length(sub(centroid(f), centroid(from))),
+            Share::Normals => {
+                let e = sub(self.normals[f as usize], proxy[&l]);
+                self.areas[f as usize] * dot(e, e)
+            }
+        };
+        // A heap of (key bits, face, label): ties break by face, then label.
         let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
         for &f in faces_of_chart {
             for g in self.neighbours[f as usize].iter().flatten() {
                 let l = self.label[*g as usize];
-                if l != chart && passing(&self.done, l) && allowed.is_none_or(|a| a.contains(&l)) {
-                    heap.push(Reverse((length(sub(centroid(f), centroid(*g))).to_bits(), f, l)));
+                if takes(l) {
+                    heap.push(Reverse((key(0.0, *g, f, l).to_bits(), f, l)));
                 }
             }
         }
@@ -882,7 +944,7 @@ impl Search<'_> {
             for &m in self.groups.members(f) {
                 for g in self.neighbours[m as usize].iter().flatten() {
                     if self.label[*g as usize] == chart && !to.contains_key(g) {
-                        heap.push(Reverse(((d + length(sub(centroid(*g), centroid(m)))).to_bits(), *g, l)));
+                        heap.push(Reverse((key(d, m, *g, l).to_bits(), *g, l)));
                     }
                 }
             }
