@@ -199,8 +199,9 @@ def _call(arappp, c, lo, hi, options):
     pins = {int(v) - int(v0): (float(u[0]), float(u[1])) for v, u in zip(c.pin_ids[p0:p1], c.pin_uv[p0:p1])}
     tri_isl = np.repeat(np.arange(lo, hi, dtype=np.uint32), np.diff(c.tri_start[lo:hi + 1]))
     extra = {}
-    if options.get("auto_seams"):
-        # Triangles of one polygon stay in one chart, or its corners would take UVs from two charts.
+    if options.get("auto_seams") or options.get("auto_cut"):
+        # Triangles of one polygon stay in one chart (an overlapping auto-cut disk is split into
+        # charts too), or its corners would take UVs from two charts.
         extra["face_groups"] = c.tri_face[t0:t1]
     return arappp.unwrap(
         c.V[v0:v1], tris, seams=seams if len(seams) else None, pins=pins or None, on_island_error="keep",

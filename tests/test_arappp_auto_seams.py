@@ -186,3 +186,17 @@ def test_the_area_bound_is_checked():
     v, f = sphere(2)
     with pytest.raises(arappp.MeshError, match="area distortion bound"):
         arappp.unwrap(v, f, auto_seams=True, chart_area_bound=-0.1)
+
+
+def test_auto_cut_keeps_out_of_polygons_given_as_face_groups():
+    """A torus of quads, each split along a diagonal: with the quads as face groups, the automatic cut
+    runs along quad edges only, so no quad gets corners on two sides of a seam."""
+    v, f = torus(24, 12)
+    quad = np.arange(len(f)) // 2
+    diagonals = {tuple(sorted((int(t[0]), int(t[2])))) for t in f[0::2]}
+    r = arappp.unwrap(v, f, auto_cut=True, face_groups=quad)
+    assert r.ok and len(r.islands) == 1
+    cut = {tuple(sorted(map(int, s))) for s in r.islands[0].auto_seams.tolist()}
+    assert cut and not (cut & diagonals), sorted(cut & diagonals)
+    d = arappp.distortion(v, f, r.uv)
+    assert d["flipped"] == 0 and d["overlapping_islands"] == 0

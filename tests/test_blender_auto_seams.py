@@ -91,3 +91,33 @@ emit(dict(status=status, summary=summary, m=measured(ob)))
     assert m["finite"] and m["flipped"] == 0 and m["overlapping"] == 0 and m["split_polygons"] == 0
     # xatlas makes 124 charts of homer; Auto Seams must stay at a third of that or fewer.
     assert 1 < s["charts"] <= 41 and m["uv_islands"] == s["charts"]
+
+
+@pytest.mark.skipif(not (SHARED_MESHES / "real" / "cow.obj").is_file(),
+                    reason=f"shared mesh {SHARED_MESHES / 'real' / 'cow.obj'} not found (a plain clone has no ../shared)")
+def test_auto_cut_mending_keeps_quads_whole(tmp_path):
+    """Cow's auto-cut disk overlaps itself, so Auto-Cut splits it into parts; with the mesh joined into
+    quads, no part border may run through a quad's diagonal."""
+    res, _ = run_in_blender(PRELUDE + """
+bpy.ops.wm.obj_import(filepath={path!r})
+ob = bpy.context.selected_objects[0]
+bpy.context.view_layer.objects.active = ob
+bpy.ops.object.mode_set(mode='EDIT')
+bpy.ops.mesh.select_all(action='SELECT')
+bpy.ops.mesh.tris_convert_to_quads()
+bpy.ops.object.mode_set(mode='OBJECT')
+quads = sum(len(p.vertices) == 4 for p in ob.data.polygons)
+enter_edit([ob])
+status = sorted(bpy.ops.uv.arappp_unwrap(auto_cut=True, auto_seams=False, pack_islands=True))
+summary = runs.last
+bpy.ops.object.mode_set(mode='OBJECT')
+emit(dict(status=status, summary=summary, m=measured(ob), quads=quads))
+""".format(path=str(SHARED_MESHES / "real" / "cow.obj")), tmp_path)
+    s, m = res["summary"], res["m"]
+    assert res["quads"] > 1000, "the mesh was joined into quads"
+    assert res["status"] == ["FINISHED"] and s["failed"] == []
+    # The disk was mended (split into parts), and no quad was split between two of them: a quad whose
+    # triangles the core put in two parts gets its corners from both, so it folds and joins them
+    # into one UV island that crosses itself.
+    assert m["uv_islands"] > 1
+    assert m["finite"] and m["flipped"] == 0 and m["overlapping"] == 0 and m["split_polygons"] == 0, (m, s)

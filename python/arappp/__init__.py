@@ -538,9 +538,10 @@ def unwrap(
             itself). Closed islands need no ``auto_cut``. Each chart is one
             island of the result; ``result.charts`` holds the seams added.
             Charts are laid out side by side at their surface scale.
-        face_groups: with ``auto_seams``, (F,) ids: faces with the same id
-            stay in one chart (pass the polygon each triangle comes from, so
-            no polygon is split between two charts).
+        face_groups: with ``auto_seams`` or ``auto_cut``, (F,) ids: faces
+            with the same id stay in one chart (pass the polygon each
+            triangle comes from, so no polygon is split between two charts,
+            nor between the parts of an overlapping auto-cut disk).
         vertex_ids, face_ids, face_island: the caller's names for the
             input's elements, used in errors only (their text and the
             ``error_face``/``error_vertex``/``island`` fields): vertex ``v`` is
@@ -595,7 +596,7 @@ def unwrap(
         auto_seams=bool(auto_seams),
         chart_l2=float(chart_l2_bound),
         chart_area=None if chart_area_bound is None else float(chart_area_bound),
-        face_groups=None if face_groups is None or not auto_seams else _face_groups(face_groups, f.shape[0]),
+        face_groups=None if face_groups is None or not (auto_seams or auto_cut) else _face_groups(face_groups, f.shape[0]),
         vertex_ids=_id_table(vertex_ids, "vertex_ids"),
         face_ids=_id_table(face_ids, "face_ids"),
         face_island=_id_table(face_island, "face_island"),

@@ -77,7 +77,7 @@ pub use methods::run::{DiskResult, IterationRecord, Timings};
 pub use metrics::{distortion, distortion_per_vertex, Metrics};
 pub use options::{Fitting, GlobalSystem, Holes, InitialMap, Options, Weights};
 pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};
-pub use pipeline::front_door::unwrap;
+pub use pipeline::front_door::{unwrap, unwrap_grouped};
 pub use solver::Solver;
 pub use solver::SolverOptions;
 pub use strategies::dispatch::{arappp, arappp_with_pins};

@@ -452,7 +452,7 @@ fn unwrap<'py>(
                 (c.unwrap, Some(rest))
             })
         } else {
-            core::unwrap(positions, &faces, &seams, &pins, &opts).map(|u| (u, None))
+            core::unwrap_grouped(positions, &faces, &seams, &pins, &opts, face_groups).map(|u| (u, None))
         };
         run.map_err(|e| Failure::Core(ids.error(e, None)))
     })?;

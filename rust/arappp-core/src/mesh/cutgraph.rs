@@ -84,13 +84,25 @@ pub fn cut_graph(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology
 
 /// [`cut_graph`] with explicit [`CutParams`].
 pub fn cut_graph_with(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology, params: &CutParams) -> CutGraph {
-    cut_graph_opening(positions, faces, topology, params, false)
+    cut_graph_opening(positions, faces, topology, params, false, None)
 }
 
 /// The cut graph; with `open_holes` a genus-0 island with several boundary
 /// loops is cut too, along shortest paths joining its holes (the filled
 /// holes are the only terminals), for what §4.5 cannot take (pins).
-fn cut_graph_opening(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology, params: &CutParams, open_holes: bool) -> CutGraph {
+///
+/// With `face_group` (F,), an edge between two faces of one group (the
+/// diagonal of a polygon the faces were cut from) costs more than every other
+/// edge together, so the cut runs through no polygon wherever another way
+/// exists (one always does: the polygons' own edges connect every vertex).
+fn cut_graph_opening(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    params: &CutParams,
+    open_holes: bool,
+    face_group: Option<&[u32]>,
+) -> CutGraph {
     let genus = topology.genus();
     let boundaries = topology.boundary_loops.len();
     let mut graph = CutGraph { edges: Vec::new(), genus, boundaries, tips: Vec::new(), tip_curvature: Vec::new(), length: 0.0 };
@@ -124,7 +136,7 @@ fn cut_graph_opening(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topo
             0.0
         }
     };
-    let weight: Vec<f64> = edges
+    let mut weight: Vec<f64> = edges
         .ends
         .iter()
         .map(|&[a, b]| {
@@ -136,6 +148,18 @@ fn cut_graph_opening(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topo
             }
         })
         .collect();
+    if let Some(group) = face_group {
+        let inside = |e: usize| {
+            let [f, g] = edges.faces[e];
+            (f as usize) < faces.len() && (g as usize) < faces.len() && group[f as usize] == group[g as usize]
+        };
+        let toll = 1.0 + weight.iter().sum::<f64>();
+        for (e, w) in weight.iter_mut().enumerate() {
+            if inside(e) {
+                *w += toll;
+            }
+        }
+    }
 
     let mut in_cut = vec![false; edges.ends.len()];
     let root = (0..v_real).max_by(|&a, &b| defect[a].abs().total_cmp(&defect[b].abs())).unwrap_or(0) as u32;
@@ -209,7 +233,20 @@ pub fn auto_cut_with(
     topology: &Topology,
     params: &CutParams,
 ) -> Result<(CutMesh, CutGraph), String> {
-    let graph = cut_graph_with(positions, faces, topology, params);
+    auto_cut_grouped(positions, faces, topology, params, None)
+}
+
+/// [`auto_cut_with`] for triangles of polygons: `face_group` (F,) names the
+/// polygon of every face, and the cut runs along the polygons' edges, never
+/// through a polygon, wherever it can.
+pub fn auto_cut_grouped(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    params: &CutParams,
+    face_group: Option<&[u32]>,
+) -> Result<(CutMesh, CutGraph), String> {
+    let graph = cut_graph_opening(positions, faces, topology, params, false, face_group);
     let cut = cut_along_seams(positions.len(), faces, &graph.edges).map_err(|e| e.to_string())?;
     let cut_topology = Topology::new(cut.vertex_count(), &cut.faces).map_err(|e| e.to_string())?;
     cut_topology.require_disk().map_err(|e| e.to_string())?;
@@ -220,8 +257,14 @@ pub fn auto_cut_with(
 /// shortest paths joining its holes, checked like [`auto_cut`]. The §4.5
 /// holes methods flatten such an island as it is but cannot hold pins; cut
 /// open, it is a disk that can.
-pub fn hole_cut(positions: &[[f64; 3]], faces: &[[u32; 3]], topology: &Topology) -> Result<(CutMesh, CutGraph), String> {
-    let graph = cut_graph_opening(positions, faces, topology, &CutParams::default(), true);
+/// `face_group`, if given, keeps the cut out of polygons as in [`auto_cut_grouped`].
+pub fn hole_cut(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    topology: &Topology,
+    face_group: Option<&[u32]>,
+) -> Result<(CutMesh, CutGraph), String> {
+    let graph = cut_graph_opening(positions, faces, topology, &CutParams::default(), true, face_group);
     let cut = cut_along_seams(positions.len(), faces, &graph.edges).map_err(|e| e.to_string())?;
     let cut_topology = Topology::new(cut.vertex_count(), &cut.faces).map_err(|e| e.to_string())?;
     cut_topology.require_disk().map_err(|e| e.to_string())?;

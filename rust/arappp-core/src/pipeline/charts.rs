@@ -384,7 +384,7 @@ fn folds_but_meets_bound(report: &IslandReport, bound: &ChartBound) -> bool {
 /// Unwraps the faces `active` (input ids) as charts: one core [`unwrap`] of
 /// that sub-mesh with every chart border as a seam. Returns, per chart, its
 /// report (faces in input ids) and its UVs in input face order (`uv[f]` set
-/// for its faces).
+/// for its faces). `face_group` (input ids) keeps automatic cuts out of polygons.
 #[allow(clippy::too_many_arguments)] // private, called from three places; a struct would only rename them
 fn solve_charts(
     positions: &[[f64; 3]],
@@ -395,8 +395,10 @@ fn solve_charts(
     options: &Options,
     uv: &mut [[[f64; 2]; 3]],
     duplicates: &mut Vec<Vec<u32>>,
+    face_group: Option<&[u32]>,
 ) -> Result<Vec<IslandReport>, MeshError> {
     let sub_faces: Vec<[u32; 3]> = active.iter().map(|&f| faces[f as usize]).collect();
+    let sub_groups: Option<Vec<u32>> = face_group.map(|g| active.iter().map(|&f| g[f as usize]).collect());
     let mut used = vec![false; positions.len()];
     for f in &sub_faces {
         for &v in f {
@@ -411,7 +413,7 @@ fn solve_charts(
     if opts.solver().fixed_vertex.is_some_and(|v| !used.get(v as usize).copied().unwrap_or(false)) {
         opts.strategy.solver.fixed_vertex = None;
     }
-    let result = unwrap_unmended(positions, &sub_faces, &sub_seams, &sub_pins, &opts)?;
+    let result = unwrap_unmended(positions, &sub_faces, &sub_seams, &sub_pins, &opts, sub_groups.as_deref())?;
     let mut reports = result.islands;
     for report in &mut reports {
         for f in report.faces.iter_mut() {
@@ -488,6 +490,9 @@ struct Search<'a> {
     areas: Vec<f64>,
     neighbours: Vec<[Option<u32>; 3]>,
     groups: Groups,
+    /// The caller's polygon of every face, if given (automatic cuts of
+    /// closed charts keep out of polygons).
+    face_group: Option<&'a [u32]>,
     label: Vec<u32>,
     uv: Vec<[[f64; 2]; 3]>,
     /// Final report per label, for charts that passed or can never pass.
@@ -578,7 +583,17 @@ impl Search<'_> {
         while !active.is_empty() {
             self.split_unsolvable(&active);
             let seams = border_seams(self.faces, &self.label, self.user_seams);
-            let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut self.uv, &mut self.duplicates)?;
+            let reports = solve_charts(
+                self.positions,
+                self.faces,
+                &active,
+                &seams,
+                self.pins,
+                &plain,
+                &mut self.uv,
+                &mut self.duplicates,
+                self.face_group,
+            )?;
             self.add_timings(&reports);
             let mut next_active = Vec::new();
             let mut refold = Vec::new();
@@ -593,8 +608,17 @@ impl Search<'_> {
             if !refold.is_empty() {
                 refold.sort_unstable();
                 let seams = border_seams(self.faces, &self.label, self.user_seams);
-                let reports =
-                    solve_charts(self.positions, self.faces, &refold, &seams, self.pins, self.options, &mut self.uv, &mut self.duplicates)?;
+                let reports = solve_charts(
+                    self.positions,
+                    self.faces,
+                    &refold,
+                    &seams,
+                    self.pins,
+                    self.options,
+                    &mut self.uv,
+                    &mut self.duplicates,
+                    self.face_group,
+                )?;
                 self.add_timings(&reports);
                 for report in reports {
                     self.judge(report, &mut next_active);
@@ -702,7 +726,8 @@ impl Search<'_> {
         // Merges are tried with plain ARAP++ only: a merged chart that folds
         // is refused rather than paid for with the flip-free strategy.
         let plain = self.options.clone().with_no_flip(false);
-        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv, &mut Vec::new())?;
+        let reports =
+            solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv, &mut Vec::new(), self.face_group)?;
         self.add_timings(&reports);
         let mut merged = 0;
         for report in reports {
@@ -981,7 +1006,7 @@ impl Search<'_> {
             Vec::new()
         } else {
             let seams = border_seams(self.faces, &trial, self.user_seams);
-            solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new())?
+            solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new(), self.face_group)?
         };
         let timings: Vec<Timings> = reports.iter().map(|r| r.timings).collect();
         reports.extend(known);
@@ -1122,6 +1147,7 @@ pub fn unwrap_charts(
         areas,
         neighbours,
         groups,
+        face_group,
         label: vec![0; faces.len()],
         uv: vec![[[0.0; 2]; 3]; faces.len()],
         done: HashMap::new(),
@@ -1208,7 +1234,9 @@ fn island_overlaps(report: &IslandReport, faces: &[[u32; 3]], uv: &[[[f64; 2]; 3
 /// Splits a connected chart in two between two seed faces: every face joins
 /// the seed nearer to it over the chart's faces (centroid to centroid), so
 /// both halves are connected and the border runs half-way between the seeds.
-/// Returns the faces of the half around `b` (empty if the seeds coincide).
+/// A face takes the rest of its group along. Returns the faces of the half
+/// around `b` (empty if the seeds are in one group).
+#[allow(clippy::too_many_arguments)] // private, one caller
 fn split_between(
     chart: &[u32],
     a: u32,
@@ -1217,8 +1245,9 @@ fn split_between(
     faces: &[[u32; 3]],
     neighbours: &[[Option<u32>; 3]],
     label: &[u32],
+    groups: &Groups,
 ) -> Vec<u32> {
-    if a == b {
+    if groups.group[a as usize] == groups.group[b as usize] {
         return Vec::new();
     }
     let own = label[a as usize];
@@ -1237,11 +1266,16 @@ fn split_between(
             continue;
         }
         let d = f64::from_bits(d);
-        region.insert(f, (d, r));
-        for g in neighbours[f as usize].iter().flatten() {
-            if label[*g as usize] == own && !region.contains_key(g) {
-                let step = length(sub(centroid(*g), centroid(f)));
-                heap.push(Reverse(((d + step).to_bits(), *g, r)));
+        let members: Vec<u32> = groups.members(f).iter().copied().filter(|&m| label[m as usize] == own).collect();
+        for &m in &members {
+            region.insert(m, (d, r));
+        }
+        for &m in &members {
+            for g in neighbours[m as usize].iter().flatten() {
+                if label[*g as usize] == own && !region.contains_key(g) {
+                    let step = length(sub(centroid(*g), centroid(m)));
+                    heap.push(Reverse(((d + step).to_bits(), *g, r)));
+                }
             }
         }
     }
@@ -1261,12 +1295,15 @@ fn face_with_edge(chart: &[u32], faces: &[[u32; 3]], e: [u32; 2]) -> Option<u32>
 /// returned reports (ordered by first face), each scaled to its surface area
 /// and, unless one is pinned, laid out beside the others; the borders between
 /// them and the first cut are added to their `auto_seams`. Islands that do not overlap are returned untouched.
+/// Faces with the same `face_group` id (the polygon of each triangle) stay in one part.
+#[allow(clippy::too_many_arguments)] // crate-private, one caller
 pub(crate) fn mend_overlaps(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
     seams: &[[u32; 2]],
     pins: &[Pin],
     options: &Options,
+    face_group: Option<&[u32]>,
     corner_uv: &mut [[[f64; 2]; 3]],
     islands: Vec<IslandReport>,
 ) -> Result<Vec<IslandReport>, MeshError> {
@@ -1274,7 +1311,7 @@ pub(crate) fn mend_overlaps(
     if !islands.iter().any(|r| cut(r) && island_overlaps(r, faces, corner_uv)) {
         return Ok(islands);
     }
-    let groups = Groups::new(None, faces.len())?;
+    let groups = Groups::new(face_group, faces.len())?;
     let (normals, areas) = face_frames(positions, faces);
     let user: HashSet<(u32, u32)> = seams.iter().map(|s| edge_key(s[0], s[1])).collect();
     let mut out = Vec::with_capacity(islands.len());
@@ -1316,7 +1353,8 @@ pub(crate) fn mend_overlaps(
                 // cannot tell them apart.
                 let at = island_crossing(&part, faces, &uv)
                     .and_then(|[e, g]| Some((face_with_edge(&part.faces, faces, e)?, face_with_edge(&part.faces, faces, g)?)));
-                let between = at.map(|(a, b)| split_between(&part.faces, a, b, positions, faces, &neighbours, &label)).unwrap_or_default();
+                let between =
+                    at.map(|(a, b)| split_between(&part.faces, a, b, positions, faces, &neighbours, &label, &groups)).unwrap_or_default();
                 if between.is_empty() {
                     split_by_normals(&part.faces, &normals, &areas, &neighbours, &label, &groups)
                 } else {
@@ -1335,7 +1373,7 @@ pub(crate) fn mend_overlaps(
             }
             next_label += 1;
             let seams = border_seams(faces, &label, &kept_seams);
-            for piece in solve_charts(positions, faces, &part.faces, &seams, pins, options, &mut uv, &mut Vec::new())? {
+            for piece in solve_charts(positions, faces, &part.faces, &seams, pins, options, &mut uv, &mut Vec::new(), face_group)? {
                 if piece.error.is_none() && island_overlaps(&piece, faces, &uv) {
                     for &f in &piece.faces {
                         label[f as usize] = next_label;

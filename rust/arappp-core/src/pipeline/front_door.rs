@@ -34,10 +34,29 @@ pub fn unwrap(
     pins: &[Pin],
     options: &Options,
 ) -> Result<Unwrap, MeshError> {
-    let mut solved = solve_islands(positions, faces, seams, pins, options)?;
+    unwrap_grouped(positions, faces, seams, pins, options, None)
+}
+
+/// [`unwrap`] for triangles cut from polygons: `face_group` (F,), if given,
+/// keeps faces with the same id (the polygon each triangle comes from) in
+/// one part when an overlapping automatic cut is extended, and the automatic
+/// cut runs along polygon edges, so no polygon has corners in two charts or
+/// on two sides of a cut. Without `options.auto_cut` it changes nothing.
+pub fn unwrap_grouped(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    seams: &[[u32; 2]],
+    pins: &[Pin],
+    options: &Options,
+    face_group: Option<&[u32]>,
+) -> Result<Unwrap, MeshError> {
+    if let Some(g) = face_group.filter(|g| g.len() != faces.len()) {
+        return Err(MeshError::ShapeMismatch(format!("{} faces but {} face groups", faces.len(), g.len())));
+    }
+    let mut solved = solve_islands(positions, faces, seams, pins, options, face_group)?;
     if options.auto_cut {
         let islands = std::mem::take(&mut solved.islands);
-        solved.islands = mend_overlaps(positions, faces, seams, pins, options, &mut solved.corner_uv, islands)?;
+        solved.islands = mend_overlaps(positions, faces, seams, pins, options, face_group, &mut solved.corner_uv, islands)?;
     }
     finish(positions, faces, solved)
 }

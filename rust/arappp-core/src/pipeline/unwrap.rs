@@ -32,7 +32,7 @@ use crate::error::MeshError;
 pub use crate::global::system::Pin;
 use crate::mesh::cut::{cut_along_seams, CutMesh};
 use crate::mesh::cut_islands::{cut_islands, orientation, CutIsland};
-use crate::mesh::cutgraph::{auto_cut, hole_cut, CutGraph};
+use crate::mesh::cutgraph::{auto_cut_grouped, hole_cut, CutGraph, CutParams};
 use crate::methods::run::{IterationRecord, Timings};
 use crate::pipeline::options::Options;
 use crate::strategies::dispatch::{arappp_with_pins, arappp_with_topology};
@@ -127,13 +127,15 @@ pub(crate) struct Solved {
 
 /// The front door's work up to the mending of overlapping automatic cuts
 /// (`crate::pipeline::front_door::unwrap`): validation, islands, and every
-/// island solved in parallel.
+/// island solved in parallel. `face_group` (F,), if given, names the polygon
+/// of every face: automatic cuts run along polygon edges, not through them.
 pub(crate) fn solve_islands(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
     seams: &[[u32; 2]],
     pins: &[Pin],
     options: &Options,
+    face_group: Option<&[u32]>,
 ) -> Result<Solved, MeshError> {
     let start = Instant::now();
     options.validate()?;
@@ -156,7 +158,7 @@ pub(crate) fn solve_islands(
         .par_iter()
         .enumerate()
         .map(|(k, part)| match part {
-            Part::Island(island) => island_unwrap(k, island, positions, &pin_uv, options),
+            Part::Island(island) => island_unwrap(k, island, positions, &pin_uv, options, face_group),
             Part::Alone { face, duplicate_of } => alone_unwrap(k, *face, faces, duplicate_of, positions, &pin_uv, options),
             Part::Failed { faces, error } => {
                 let mut report = IslandReport::new(faces.clone());
@@ -196,8 +198,9 @@ pub(crate) fn unwrap_unmended(
     seams: &[[u32; 2]],
     pins: &[Pin],
     options: &Options,
+    face_group: Option<&[u32]>,
 ) -> Result<Unwrap, MeshError> {
-    finish(positions, faces, solve_islands(positions, faces, seams, pins, options)?)
+    finish(positions, faces, solve_islands(positions, faces, seams, pins, options, face_group)?)
 }
 
 /// The [`Unwrap`] of islands that are solved and whose UVs are in `corner_uv`:
@@ -368,7 +371,7 @@ fn alone_unwrap(
     let corners = faces[face as usize];
     let island =
         CutIsland { faces: vec![[0, 1, 2]], face_ids: vec![face], cut_vertex: corners.to_vec(), original_vertex: corners.to_vec() };
-    let (mut report, uv) = island_unwrap(index, &island, input_positions, pin_uv, options);
+    let (mut report, uv) = island_unwrap(index, &island, input_positions, pin_uv, options, None);
     report.duplicate_of = duplicate_of.to_vec();
     (report, uv)
 }
@@ -419,11 +422,13 @@ fn island_unwrap(
     input_positions: &[[f64; 3]],
     pin_uv: &[Option<[f64; 2]>],
     options: &Options,
+    face_group: Option<&[u32]>,
 ) -> (IslandReport, Vec<[[f64; 2]; 3]>) {
     let start = Instant::now();
     let mut report = IslandReport::new(island.face_ids.clone());
     let positions = island.positions(input_positions);
-    let uv = match solve_island(index, island, &positions, pin_uv, options, &mut report) {
+    let group: Option<Vec<u32>> = face_group.map(|g| island.face_ids.iter().map(|&f| g[f as usize]).collect());
+    let uv = match solve_island(index, island, &positions, pin_uv, options, group.as_deref(), &mut report) {
         Ok(uv) => uv,
         Err(e) => {
             report.error = Some(e);
@@ -441,6 +446,7 @@ fn solve_island(
     positions: &[[f64; 3]],
     pin_uv: &[Option<[f64; 2]>],
     options: &Options,
+    face_group: Option<&[u32]>,
     report: &mut IslandReport,
 ) -> Result<Vec<[[f64; 2]; 3]>, MeshError> {
     // Errors leave this function in input ids.
@@ -455,29 +461,28 @@ fn solve_island(
     // between its holes (reported in `auto_seams`) rather than failed.
     let needs_cut = boundaries == 0 || genus > 0;
     let pinned = (0..island.vertex_count()).any(|v| pin_uv[island.original_vertex[v] as usize].is_some());
-    let recut: Option<CutMesh> =
-        if !needs_cut && boundaries > 1 && pinned {
-            let (cut, graph) = hole_cut(positions, &island.faces, &topology).map_err(|reason| MeshError::CutFailed {
-                island: index,
-                genus,
-                boundaries,
-                reason,
-            })?;
-            report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
-            report.auto_seam_length = graph.length;
-            Some(cut)
-        } else if needs_cut {
-            if !options.auto_cut {
-                return Err(MeshError::ClosedIsland { island: index, genus, boundaries });
-            }
-            let (cut, graph): (CutMesh, CutGraph) = auto_cut(positions, &island.faces, &topology)
-                .map_err(|reason| MeshError::CutFailed { island: index, genus, boundaries, reason })?;
-            report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
-            report.auto_seam_length = graph.length;
-            Some(cut)
-        } else {
-            None
-        };
+    let recut: Option<CutMesh> = if !needs_cut && boundaries > 1 && pinned {
+        let (cut, graph) = hole_cut(positions, &island.faces, &topology, face_group).map_err(|reason| MeshError::CutFailed {
+            island: index,
+            genus,
+            boundaries,
+            reason,
+        })?;
+        report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
+        report.auto_seam_length = graph.length;
+        Some(cut)
+    } else if needs_cut {
+        if !options.auto_cut {
+            return Err(MeshError::ClosedIsland { island: index, genus, boundaries });
+        }
+        let (cut, graph): (CutMesh, CutGraph) = auto_cut_grouped(positions, &island.faces, &topology, &CutParams::default(), face_group)
+            .map_err(|reason| MeshError::CutFailed { island: index, genus, boundaries, reason })?;
+        report.auto_seams = graph.edges.iter().map(|e| e.map(|v| island.original_vertex[v as usize])).collect();
+        report.auto_seam_length = graph.length;
+        Some(cut)
+    } else {
+        None
+    };
 
     // The mesh handed to the solver: the island, or the island cut to a disk.
     let to_island: Option<&[u32]> = recut.as_ref().map(|c| c.original_vertex.as_slice());
