@@ -466,9 +466,9 @@ enum Share {
 
 impl Share {
     /// Tries of one way of sharing, each without the neighbours that missed
-    /// the bound in the one before. Normals get two: with a third, homer
-    /// lost three charts for 11 % more area distortion of the whole map
-    /// (docs/DESIGN.md, "Auto Seams").
+    /// the bound in the one before. Normals get two: with one, spot keeps
+    /// 14 charts; a third took homer's whole-map area distortion from
+    /// 0.0377 to 0.0406 for one chart (docs/DESIGN.md, "Auto Seams").
     fn tries(self) -> usize {
         match self {
             Share::Nearest => 3,
