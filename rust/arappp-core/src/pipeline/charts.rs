@@ -866,8 +866,15 @@ impl Search<'_> {
         let mut solved: HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)> = HashMap::new();
         // Faces go to the nearest neighbour first; where no try of that
         // passes, to the neighbour whose normals they are closest to, so the
-        // new borders run where the surface turns, as the split's do.
+        // new borders run where the surface turns, as the split's do. Not
+        // where every neighbour missed the bound with its nearest faces, the
+        // most compact share it can get: on the six real models no such chart
+        // was dissolved by normals, and they were 6–62 % of the normals' work.
+        let mut every_neighbour_missed = false;
         for share in [Share::Nearest, Share::Normals] {
+            if share == Share::Normals && every_neighbour_missed {
+                break;
+            }
             // Neighbours allowed to take faces; one whose grown map misses
             // the bound is left out of the next try.
             let mut allowed: Option<HashSet<u32>> = None;
@@ -880,6 +887,7 @@ impl Search<'_> {
                 }
                 let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
                 if keep.is_empty() {
+                    every_neighbour_missed = allowed.is_none();
                     break;
                 }
                 for r in reports.iter().filter(|r| keep.contains(&trial[r.faces[0] as usize])) {
