@@ -155,16 +155,7 @@ def test_real_closed_models_meet_every_bound(shared_mesh, name):
     check_charts(v, f, arappp.unwrap(v, f, auto_seams=True))
 
 
-# Measured with the defaults (area bound 0.05, 16 merge rounds, then dissolving charts into their
-# neighbours): spot keeps 14 charts against xatlas's 39, over a third; every other goal holds on them.
-CHART_COUNT_MISSES = {
-    "spot.obj": "14 charts against xatlas's 39: one over a third",
-}
-
-
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=pytest.mark.xfail(strict=True, reason="known: " + CHART_COUNT_MISSES[n]))
-    if n in CHART_COUNT_MISSES else n for n in REAL])
+@pytest.mark.parametrize("name", REAL)
 def test_real_closed_models_against_xatlas(shared_mesh, name):
     """At most a third of xatlas's charts, at most its seam length, at most 1.5x its area distortion."""
     v, f = shared_mesh(f"real/{name}")
@@ -195,3 +186,17 @@ def test_the_area_bound_is_checked():
     v, f = sphere(2)
     with pytest.raises(arappp.MeshError, match="area distortion bound"):
         arappp.unwrap(v, f, auto_seams=True, chart_area_bound=-0.1)
+
+
+def test_auto_cut_keeps_out_of_polygons_given_as_face_groups():
+    """A torus of quads, each split along a diagonal: with the quads as face groups, the automatic cut
+    runs along quad edges only, so no quad gets corners on two sides of a seam."""
+    v, f = torus(24, 12)
+    quad = np.arange(len(f)) // 2
+    diagonals = {tuple(sorted((int(t[0]), int(t[2])))) for t in f[0::2]}
+    r = arappp.unwrap(v, f, auto_cut=True, face_groups=quad)
+    assert r.ok and len(r.islands) == 1
+    cut = {tuple(sorted(map(int, s))) for s in r.islands[0].auto_seams.tolist()}
+    assert cut and not (cut & diagonals), sorted(cut & diagonals)
+    d = arappp.distortion(v, f, r.uv)
+    assert d["flipped"] == 0 and d["overlapping_islands"] == 0

@@ -384,7 +384,7 @@ fn folds_but_meets_bound(report: &IslandReport, bound: &ChartBound) -> bool {
 /// Unwraps the faces `active` (input ids) as charts: one core [`unwrap`] of
 /// that sub-mesh with every chart border as a seam. Returns, per chart, its
 /// report (faces in input ids) and its UVs in input face order (`uv[f]` set
-/// for its faces).
+/// for its faces). `face_group` (input ids) keeps automatic cuts out of polygons.
 #[allow(clippy::too_many_arguments)] // private, called from three places; a struct would only rename them
 fn solve_charts(
     positions: &[[f64; 3]],
@@ -395,8 +395,10 @@ fn solve_charts(
     options: &Options,
     uv: &mut [[[f64; 2]; 3]],
     duplicates: &mut Vec<Vec<u32>>,
+    face_group: Option<&[u32]>,
 ) -> Result<Vec<IslandReport>, MeshError> {
     let sub_faces: Vec<[u32; 3]> = active.iter().map(|&f| faces[f as usize]).collect();
+    let sub_groups: Option<Vec<u32>> = face_group.map(|g| active.iter().map(|&f| g[f as usize]).collect());
     let mut used = vec![false; positions.len()];
     for f in &sub_faces {
         for &v in f {
@@ -411,7 +413,7 @@ fn solve_charts(
     if opts.solver().fixed_vertex.is_some_and(|v| !used.get(v as usize).copied().unwrap_or(false)) {
         opts.strategy.solver.fixed_vertex = None;
     }
-    let result = unwrap_unmended(positions, &sub_faces, &sub_seams, &sub_pins, &opts)?;
+    let result = unwrap_unmended(positions, &sub_faces, &sub_seams, &sub_pins, &opts, sub_groups.as_deref())?;
     let mut reports = result.islands;
     for report in &mut reports {
         for f in report.faces.iter_mut() {
@@ -453,6 +455,28 @@ fn border_seams(faces: &[[u32; 3]], label: &[u32], user: &[[u32; 2]]) -> Vec<[u3
     out
 }
 
+/// Which neighbour a face of a dissolved chart joins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Share {
+    /// The nearest over the chart's faces from the shared border.
+    Nearest,
+    /// The one whose mean normal the face deviates least from.
+    Normals,
+}
+
+impl Share {
+    /// Tries of one way of sharing, each without the neighbours that missed
+    /// the bound in the one before. Normals get two: with one, spot keeps
+    /// 14 charts; a third took homer's whole-map area distortion from
+    /// 0.0377 to 0.0406 for one chart (docs/DESIGN.md, "Auto Seams").
+    fn tries(self) -> usize {
+        match self {
+            Share::Nearest => 3,
+            Share::Normals => 2,
+        }
+    }
+}
+
 /// State of the search: a label per face and, per chart label, whether the
 /// chart passed and its report.
 struct Search<'a> {
@@ -466,6 +490,9 @@ struct Search<'a> {
     areas: Vec<f64>,
     neighbours: Vec<[Option<u32>; 3]>,
     groups: Groups,
+    /// The caller's polygon of every face, if given (automatic cuts of
+    /// closed charts keep out of polygons).
+    face_group: Option<&'a [u32]>,
     label: Vec<u32>,
     uv: Vec<[[f64; 2]; 3]>,
     /// Final report per label, for charts that passed or can never pass.
@@ -556,7 +583,17 @@ impl Search<'_> {
         while !active.is_empty() {
             self.split_unsolvable(&active);
             let seams = border_seams(self.faces, &self.label, self.user_seams);
-            let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut self.uv, &mut self.duplicates)?;
+            let reports = solve_charts(
+                self.positions,
+                self.faces,
+                &active,
+                &seams,
+                self.pins,
+                &plain,
+                &mut self.uv,
+                &mut self.duplicates,
+                self.face_group,
+            )?;
             self.add_timings(&reports);
             let mut next_active = Vec::new();
             let mut refold = Vec::new();
@@ -571,8 +608,17 @@ impl Search<'_> {
             if !refold.is_empty() {
                 refold.sort_unstable();
                 let seams = border_seams(self.faces, &self.label, self.user_seams);
-                let reports =
-                    solve_charts(self.positions, self.faces, &refold, &seams, self.pins, self.options, &mut self.uv, &mut self.duplicates)?;
+                let reports = solve_charts(
+                    self.positions,
+                    self.faces,
+                    &refold,
+                    &seams,
+                    self.pins,
+                    self.options,
+                    &mut self.uv,
+                    &mut self.duplicates,
+                    self.face_group,
+                )?;
                 self.add_timings(&reports);
                 for report in reports {
                     self.judge(report, &mut next_active);
@@ -680,7 +726,8 @@ impl Search<'_> {
         // Merges are tried with plain ARAP++ only: a merged chart that folds
         // is refused rather than paid for with the flip-free strategy.
         let plain = self.options.clone().with_no_flip(false);
-        let reports = solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv, &mut Vec::new())?;
+        let reports =
+            solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv, &mut Vec::new(), self.face_group)?;
         self.add_timings(&reports);
         let mut merged = 0;
         for report in reports {
@@ -716,7 +763,9 @@ impl Search<'_> {
     /// the grown neighbours are solved together (plain ARAP++, as merges
     /// are). The chart is gone when every grown neighbour still passes; a
     /// neighbour that misses the bound is left out and the others take its
-    /// share (at most three tries); else nothing changes. Where no neighbour
+    /// share (at most three tries); if none passes, each polygon joins the
+    /// neighbour whose mean normal it is closest to instead (two more tries,
+    /// [`Share`]); else nothing changes. Where no neighbour
     /// can take a whole chart (a refused merge), several can each take a
     /// part. Returns how many charts were dissolved.
     ///
@@ -810,32 +859,45 @@ impl Search<'_> {
         plain: &Options,
     ) -> Result<(Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>)>, Vec<Timings>), MeshError> {
         let faces_of_chart = &self.done[&chart].0.faces;
-        // Neighbours allowed to take faces; one whose grown map misses the
-        // bound is left out of the next try (at most three tries).
-        let mut allowed: Option<HashSet<u32>> = None;
         let mut trials = Vec::new();
         // Grown charts that passed in an earlier try, by their sorted faces:
         // a neighbour whose share is the same in the next try is not solved
         // again (a chart's solve depends on its faces alone).
         let mut solved: HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)> = HashMap::new();
-        for _ in 0..3 {
-            let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain, &solved)? else { break };
-            let (trial, reports, trial_uv, failing, timings) = trial_result;
-            trials.extend(timings);
-            if failing.is_empty() {
-                return Ok((Some((trial, reports, trial_uv)), trials));
-            }
-            let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
-            if keep.is_empty() {
+        // Faces go to the nearest neighbour first; where no try of that
+        // passes, to the neighbour whose normals they are closest to, so the
+        // new borders run where the surface turns, as the split's do. Not
+        // where every neighbour missed the bound with its nearest faces, the
+        // most compact share it can get: on the six real models no such chart
+        // was dissolved by normals, and they were 6–62 % of the normals' work.
+        let mut every_neighbour_missed = false;
+        for share in [Share::Nearest, Share::Normals] {
+            if share == Share::Normals && every_neighbour_missed {
                 break;
             }
-            for r in reports.iter().filter(|r| keep.contains(&trial[r.faces[0] as usize])) {
-                let mut key = r.faces.clone();
-                key.sort_unstable();
-                let uv = r.faces.iter().map(|&f| trial_uv[f as usize]).collect();
-                solved.insert(key, (r.clone(), uv));
+            // Neighbours allowed to take faces; one whose grown map misses
+            // the bound is left out of the next try.
+            let mut allowed: Option<HashSet<u32>> = None;
+            for _ in 0..share.tries() {
+                let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain, &solved, share)? else { break };
+                let (trial, reports, trial_uv, failing, timings) = trial_result;
+                trials.extend(timings);
+                if failing.is_empty() {
+                    return Ok((Some((trial, reports, trial_uv)), trials));
+                }
+                let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
+                if keep.is_empty() {
+                    every_neighbour_missed = allowed.is_none();
+                    break;
+                }
+                for r in reports.iter().filter(|r| keep.contains(&trial[r.faces[0] as usize])) {
+                    let mut key = r.faces.clone();
+                    key.sort_unstable();
+                    let uv = r.faces.iter().map(|&f| trial_uv[f as usize]).collect();
+                    solved.insert(key, (r.clone(), uv));
+                }
+                allowed = Some(keep);
             }
-            allowed = Some(keep);
         }
         Ok((None, trials))
     }
@@ -846,6 +908,7 @@ impl Search<'_> {
     /// labels of those that miss the bound, and the timings of the charts it
     /// solved; `None` if the allowed neighbours cannot reach every face of
     /// the chart. A grown chart found in `solved` is taken from there.
+    /// `share` says which neighbour each face joins.
     #[allow(clippy::type_complexity)] // private, one caller
     fn absorb_trial(
         &self,
@@ -854,19 +917,51 @@ impl Search<'_> {
         allowed: Option<&HashSet<u32>>,
         plain: &Options,
         solved: &HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)>,
+        share: Share,
     ) -> Result<Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>, HashSet<u32>, Vec<Timings>)>, MeshError> {
         let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
         let centroid = |f: u32| {
             let [p, q, r] = self.faces[f as usize].map(|v| self.positions[v as usize]);
             [(p[0] + q[0] + r[0]) / 3.0, (p[1] + q[1] + r[1]) / 3.0, (p[2] + q[2] + r[2]) / 3.0]
         };
-        // A heap of (distance bits, face, label): ties break by face, then label.
+        let takes = |l: u32| l != chart && passing(&self.done, l) && allowed.is_none_or(|a| a.contains(&l));
+        // Mean normal of every neighbour that may take faces (the proxy of
+        // Variational Shape Approximation, as in the split).
+        let mut proxy: HashMap<u32, [f64; 3]> = HashMap::new();
+        if share == Share::Normals {
+            for &f in faces_of_chart {
+                for g in self.neighbours[f as usize].iter().flatten() {
+                    let l = self.label[*g as usize];
+                    if takes(l) && !proxy.contains_key(&l) {
+                        let mut sum = [0.0; 3];
+                        // Summed in face order, so the proxy does not depend on hashing.
+                        for &h in &self.done[&l].0.faces {
+                            for k in 0..3 {
+                                sum[k] += self.areas[h as usize] * self.normals[h as usize][k];
+                            }
+                        }
+                        proxy.insert(l, normalized(sum));
+                    }
+                }
+            }
+        }
+        // Nearest: the distance over the chart from the shared border,
+        // centroid to centroid. Normals: the L^{2,1} cost a_f·|n_f − p|² of
+        // the face against the neighbour's proxy.
+        let key = |d: f64, from: u32, f: u32, l: u32| match share {
+            Share::Nearest => d + length(sub(centroid(f), centroid(from))),
+            Share::Normals => {
+                let e = sub(self.normals[f as usize], proxy[&l]);
+                self.areas[f as usize] * dot(e, e)
+            }
+        };
+        // A heap of (key bits, face, label): ties break by face, then label.
         let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
         for &f in faces_of_chart {
             for g in self.neighbours[f as usize].iter().flatten() {
                 let l = self.label[*g as usize];
-                if l != chart && passing(&self.done, l) && allowed.is_none_or(|a| a.contains(&l)) {
-                    heap.push(Reverse((length(sub(centroid(f), centroid(*g))).to_bits(), f, l)));
+                if takes(l) {
+                    heap.push(Reverse((key(0.0, *g, f, l).to_bits(), f, l)));
                 }
             }
         }
@@ -882,7 +977,7 @@ impl Search<'_> {
             for &m in self.groups.members(f) {
                 for g in self.neighbours[m as usize].iter().flatten() {
                     if self.label[*g as usize] == chart && !to.contains_key(g) {
-                        heap.push(Reverse(((d + length(sub(centroid(*g), centroid(m)))).to_bits(), *g, l)));
+                        heap.push(Reverse((key(d, m, *g, l).to_bits(), *g, l)));
                     }
                 }
             }
@@ -919,7 +1014,7 @@ impl Search<'_> {
             Vec::new()
         } else {
             let seams = border_seams(self.faces, &trial, self.user_seams);
-            solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new())?
+            solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new(), self.face_group)?
         };
         let timings: Vec<Timings> = reports.iter().map(|r| r.timings).collect();
         reports.extend(known);
@@ -1060,6 +1155,7 @@ pub fn unwrap_charts(
         areas,
         neighbours,
         groups,
+        face_group,
         label: vec![0; faces.len()],
         uv: vec![[[0.0; 2]; 3]; faces.len()],
         done: HashMap::new(),
@@ -1146,7 +1242,9 @@ fn island_overlaps(report: &IslandReport, faces: &[[u32; 3]], uv: &[[[f64; 2]; 3
 /// Splits a connected chart in two between two seed faces: every face joins
 /// the seed nearer to it over the chart's faces (centroid to centroid), so
 /// both halves are connected and the border runs half-way between the seeds.
-/// Returns the faces of the half around `b` (empty if the seeds coincide).
+/// A face takes the rest of its group along. Returns the faces of the half
+/// around `b` (empty if the seeds are in one group).
+#[allow(clippy::too_many_arguments)] // private, one caller
 fn split_between(
     chart: &[u32],
     a: u32,
@@ -1155,8 +1253,9 @@ fn split_between(
     faces: &[[u32; 3]],
     neighbours: &[[Option<u32>; 3]],
     label: &[u32],
+    groups: &Groups,
 ) -> Vec<u32> {
-    if a == b {
+    if groups.group[a as usize] == groups.group[b as usize] {
         return Vec::new();
     }
     let own = label[a as usize];
@@ -1175,11 +1274,16 @@ fn split_between(
             continue;
         }
         let d = f64::from_bits(d);
-        region.insert(f, (d, r));
-        for g in neighbours[f as usize].iter().flatten() {
-            if label[*g as usize] == own && !region.contains_key(g) {
-                let step = length(sub(centroid(*g), centroid(f)));
-                heap.push(Reverse(((d + step).to_bits(), *g, r)));
+        let members: Vec<u32> = groups.members(f).iter().copied().filter(|&m| label[m as usize] == own).collect();
+        for &m in &members {
+            region.insert(m, (d, r));
+        }
+        for &m in &members {
+            for g in neighbours[m as usize].iter().flatten() {
+                if label[*g as usize] == own && !region.contains_key(g) {
+                    let step = length(sub(centroid(*g), centroid(m)));
+                    heap.push(Reverse(((d + step).to_bits(), *g, r)));
+                }
             }
         }
     }
@@ -1199,12 +1303,15 @@ fn face_with_edge(chart: &[u32], faces: &[[u32; 3]], e: [u32; 2]) -> Option<u32>
 /// returned reports (ordered by first face), each scaled to its surface area
 /// and, unless one is pinned, laid out beside the others; the borders between
 /// them and the first cut are added to their `auto_seams`. Islands that do not overlap are returned untouched.
+/// Faces with the same `face_group` id (the polygon of each triangle) stay in one part.
+#[allow(clippy::too_many_arguments)] // crate-private, one caller
 pub(crate) fn mend_overlaps(
     positions: &[[f64; 3]],
     faces: &[[u32; 3]],
     seams: &[[u32; 2]],
     pins: &[Pin],
     options: &Options,
+    face_group: Option<&[u32]>,
     corner_uv: &mut [[[f64; 2]; 3]],
     islands: Vec<IslandReport>,
 ) -> Result<Vec<IslandReport>, MeshError> {
@@ -1212,7 +1319,7 @@ pub(crate) fn mend_overlaps(
     if !islands.iter().any(|r| cut(r) && island_overlaps(r, faces, corner_uv)) {
         return Ok(islands);
     }
-    let groups = Groups::new(None, faces.len())?;
+    let groups = Groups::new(face_group, faces.len())?;
     let (normals, areas) = face_frames(positions, faces);
     let user: HashSet<(u32, u32)> = seams.iter().map(|s| edge_key(s[0], s[1])).collect();
     let mut out = Vec::with_capacity(islands.len());
@@ -1254,7 +1361,8 @@ pub(crate) fn mend_overlaps(
                 // cannot tell them apart.
                 let at = island_crossing(&part, faces, &uv)
                     .and_then(|[e, g]| Some((face_with_edge(&part.faces, faces, e)?, face_with_edge(&part.faces, faces, g)?)));
-                let between = at.map(|(a, b)| split_between(&part.faces, a, b, positions, faces, &neighbours, &label)).unwrap_or_default();
+                let between =
+                    at.map(|(a, b)| split_between(&part.faces, a, b, positions, faces, &neighbours, &label, &groups)).unwrap_or_default();
                 if between.is_empty() {
                     split_by_normals(&part.faces, &normals, &areas, &neighbours, &label, &groups)
                 } else {
@@ -1273,7 +1381,7 @@ pub(crate) fn mend_overlaps(
             }
             next_label += 1;
             let seams = border_seams(faces, &label, &kept_seams);
-            for piece in solve_charts(positions, faces, &part.faces, &seams, pins, options, &mut uv, &mut Vec::new())? {
+            for piece in solve_charts(positions, faces, &part.faces, &seams, pins, options, &mut uv, &mut Vec::new(), face_group)? {
                 if piece.error.is_none() && island_overlaps(&piece, faces, &uv) {
                     for &f in &piece.faces {
                         label[f as usize] = next_label;
