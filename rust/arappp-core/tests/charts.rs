@@ -132,3 +132,33 @@ fn an_auto_cut_disk_that_would_overlap_has_its_cut_extended() {
     let again = arappp_core::unwrap(&positions, &faces, &[], &[], &options).unwrap();
     assert_eq!(again.corner_uv, r.corner_uv);
 }
+
+/// The first solve of an automatically cut island is discarded when its map
+/// lands on itself, so the flip-free strategy, told so, stops before the
+/// stretch polish once the symmetric-Dirichlet optimum overlaps; told nothing,
+/// it polishes on (and the stretch optimum overlaps all the same).
+#[test]
+fn the_flip_free_strategy_stops_polishing_a_map_that_will_be_discarded() {
+    use arappp_core::noflip::{no_flip, NoFlipOptions, Stage};
+    use arappp_core::topology::Topology;
+    let (positions, faces) = four_legs(40);
+    let topology = Topology::new(positions.len(), &faces).unwrap();
+    let (cut, _) = arappp_core::cutgraph::auto_cut(&positions, &faces, &topology).unwrap();
+    let cut_positions: Vec<[f64; 3]> = cut.original_vertex.iter().map(|&v| positions[v as usize]).collect();
+    let solver = product_options().strategy.solver;
+    let run = |stop_on_overlap| {
+        no_flip(&cut_positions, &cut.faces, &[], &solver, &NoFlipOptions { stop_on_overlap, ..Default::default() }).unwrap()
+    };
+    let lands_on_itself = |uv: &[[f64; 2]]| {
+        let corner_uv: Vec<[[f64; 2]; 3]> = cut.faces.iter().map(|f| f.map(|v| uv[v as usize])).collect();
+        !overlaps(&cut.faces, &corner_uv).unwrap().overlapping.is_empty()
+    };
+    let stretched =
+        |r: &arappp_core::noflip::NoFlip| r.candidates.iter().any(|c| matches!(c.stage, Stage::StretchPolish | Stage::BlendPolish(_)));
+    let (full, stopped) = (run(false), run(true));
+    assert!(full.polish.is_some() && stretched(&full), "the disk should fold and be polished to the stretch optimum");
+    assert!(lands_on_itself(&full.result.uv), "the stretch optimum of this disk overlaps");
+    assert!(stopped.polish.is_some() && !stretched(&stopped), "no stretch polish after an overlapping optimum");
+    assert!(lands_on_itself(&stopped.result.uv));
+    assert_eq!(stopped.result.metrics.flipped, 0);
+}

@@ -500,6 +500,9 @@ fn solve_island(
 
     // `fixed_vertex` names an input vertex; the island's solver takes its local copy.
     let mut island_options = options.strategy.clone();
+    // An island this cut opened is cut further where its map lands on itself
+    // (the front door's mending, Auto Seams' splits): such a map is discarded.
+    island_options.discards_overlap = recut.is_some();
     island_options.solver.fixed_vertex =
         options.solver().fixed_vertex.and_then(|fixed| (0..solve_positions.len()).find(|&v| input_vertex(v) == fixed).map(|v| v as u32));
 

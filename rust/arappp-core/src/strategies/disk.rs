@@ -19,7 +19,7 @@ pub fn arappp_disk(
     options: &StrategyOptions,
 ) -> Result<DiskResult, MeshError> {
     if options.no_flip {
-        return arappp_no_flip_with_topology(positions, faces, topology, pins, &options.solver);
+        return arappp_no_flip_with_topology(positions, faces, topology, pins, &options.solver, options.discards_overlap);
     }
     Solver::with_topology(positions, faces, topology, pins, &options.solver)?.solve()
 }

@@ -310,6 +310,8 @@ fn virtual_nodes_with_topology(
             flip_free_topology,
             &[],
             &options.clone().with_fixed_vertex(Some(fixed)),
+            // The filled disk's map is not the island's: its boundary is the holes' fans.
+            false,
         )
         .map_err(|e| filled.input_error(e))?;
         let uv = filled.strip_uv(&r.uv);

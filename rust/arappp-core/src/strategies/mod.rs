@@ -17,6 +17,11 @@ pub struct StrategyOptions {
     pub holes: holes::Holes,
     /// Guarantee a flip-free map ([`noflip`]).
     pub no_flip: bool,
+    /// The caller discards a map whose UV boundary crosses itself (it cuts
+    /// such an island further and solves the parts), so the flip-free
+    /// strategy stops polishing once its map's boundary does
+    /// ([`noflip::NoFlipOptions::stop_on_overlap`]).
+    pub discards_overlap: bool,
 }
 
 impl StrategyOptions {

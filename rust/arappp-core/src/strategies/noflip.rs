@@ -6,6 +6,7 @@
 pub use crate::injectivity::step::{max_injective_step, signed_area_min, STEP_SAFETY};
 
 use crate::analysis::metrics::{distortion_per_vertex, Metrics};
+use crate::analysis::overlap::overlaps;
 use crate::error::MeshError;
 use crate::global::system::Pin;
 use crate::injectivity::polish::{polish_with_system, PolishEnergy, PolishOptions, PolishReport, PolishSystem};
@@ -78,6 +79,14 @@ pub struct NoFlipOptions {
     /// (polish from the initial map, guarded iterations after the polish),
     /// and run every stage even when an earlier one already meets the target.
     pub explore: bool,
+    /// Skip the stretch and blend polishes when the symmetric-Dirichlet
+    /// optimum's UV boundary already crosses itself, for a caller that
+    /// discards such a map. The stretch polish is the costliest stage, and
+    /// measured, it never undid such an overlap: wherever a symmetric-Dirichlet
+    /// optimum of an automatically cut island overlapped (cow, homer,
+    /// triceratops), its stretch optimum did too, and no other fingerprinted
+    /// map changed (docs/DESIGN.md, "Overlapping auto-cut disks are mended").
+    pub stop_on_overlap: bool,
 }
 
 impl Default for NoFlipOptions {
@@ -91,6 +100,7 @@ impl Default for NoFlipOptions {
             polish: PolishOptions { tolerance: 1e-4, ..PolishOptions::default() },
             stretch_iterations: 30,
             explore: false,
+            stop_on_overlap: false,
         }
     }
 }
@@ -364,11 +374,12 @@ fn no_flip_with_topology(
             let seconds = t.elapsed().as_secs_f64();
             times.polish += seconds;
             pool.consider(Stage::Polish, run, seconds, &mut report);
+            let discarded = parts.stop_on_overlap && !parts.explore && boundary_crosses(faces, &sd_run.uv)?;
             // 4. Minimise L² stretch itself from the symmetric-Dirichlet optimum:
             // measured, it lowered both L² and area distortion on the meshes that
             // fold (mushroom.off 1.19 / 0.44 → 1.15 / 0.28), and it is the only
             // stage that brings tall narrow bumps near the L² target.
-            if !plain_valid || !(polish_l2 <= L2_TARGET) || parts.explore {
+            if !discarded && (!plain_valid || !(polish_l2 <= L2_TARGET) || parts.explore) {
                 let t = Instant::now();
                 let stretch =
                     PolishOptions { energy: PolishEnergy::Stretch, max_iterations: parts.stretch_iterations, ..parts.polish.clone() };
@@ -382,7 +393,7 @@ fn no_flip_with_topology(
             // ARAP++ flip-free with high L²: the stretch optimum reaches L² but
             // shrinks too much): the energies in between trade one for the other.
             for &blend in &BLENDS {
-                if pool.done() && !parts.explore {
+                if discarded || (pool.done() && !parts.explore) {
                     break;
                 }
                 let t = Instant::now();
@@ -453,7 +464,7 @@ pub fn arappp_no_flip(
     pins: &[Pin],
     options: &impl AsRef<SolverOptions>,
 ) -> Result<DiskResult, MeshError> {
-    arappp_no_flip_with_topology(positions, faces, None, pins, options.as_ref())
+    arappp_no_flip_with_topology(positions, faces, None, pins, options.as_ref(), false)
 }
 
 pub(crate) fn arappp_no_flip_with_topology(
@@ -462,10 +473,17 @@ pub(crate) fn arappp_no_flip_with_topology(
     topology: Option<Topology>,
     pins: &[Pin],
     options: &SolverOptions,
+    stop_on_overlap: bool,
 ) -> Result<DiskResult, MeshError> {
-    let mut parts = NoFlipOptions::default();
+    let mut parts = NoFlipOptions { stop_on_overlap, ..NoFlipOptions::default() };
     if let Some(theta) = options.stretch_theta {
         parts.thetas = vec![theta];
     }
     no_flip_with_topology(positions, faces, topology, pins, options, &parts).map(|r| r.result)
+}
+
+/// Whether the UV boundary of the disk map `uv` (#V×2) of `faces` crosses itself.
+fn boundary_crosses(faces: &[[u32; 3]], uv: &[[f64; 2]]) -> Result<bool, MeshError> {
+    let corner_uv: Vec<[[f64; 2]; 3]> = faces.iter().map(|f| f.map(|v| uv[v as usize])).collect();
+    Ok(!overlaps(faces, &corner_uv)?.overlapping.is_empty())
 }
