@@ -193,7 +193,8 @@ def real_report(rows):
             continue
         a = r["arappp"]
         ratios = {m: a["seconds"] / max(r[m]["seconds"], 1e-9) for m in um.BLENDER_METHODS}
-        ok = ratios["ANGLE_BASED"] <= 1.0 and ratios["MINIMUM_STRETCH"] <= 0.3 and a["flipped"] == 0
+        verdict = real_verdict(a, ratios)
+        ok = verdict == "met"
         if not ok:
             misses.append(r["mesh"])
         cells = ([r["mesh"], str(r["faces"]), r["cut"], "{:.3f}".format(a["seconds"])]
@@ -201,11 +202,49 @@ def real_report(rows):
                  + ["{:.2f} ({:.3f} s)".format(ratios[m], r[m]["seconds"]) for m in um.BLENDER_METHODS]
                  + ["{:.4f} ({:.4f})".format(a["area"], r["MINIMUM_STRETCH"]["area"]),
                     str(a["flipped"]) + (" ({} islands failed)".format(a["failed"]) if a["failed"] else ""),
-                    "met" if ok else "missed"])
+                    verdict])
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "Goals met on {} of {} meshes{}.".format(
         len(rows) - len(misses), len(rows), "; missed on " + ", ".join(misses) if misses else "")]
+    if any("polish" in line for line in lines[-len(rows) - 2:] if "missed" in line):
+        lines.append("A polish iteration is one numeric factorization of the 2V×2V projected Hessian (its symbolic "
+                     "analysis is made once per mesh); what was measured to make fewer or cheaper ones, and why "
+                     "none was kept, is in docs/DESIGN.md, \"Speed of the no-flip path\".")
+    for name in UNDER_ONE_SECOND:
+        r = next((r for r in rows if r["mesh"] == name and "error" not in r), None)
+        if r is not None:
+            sec = r["arappp"]["seconds"]
+            lines.append("{}: {:.2f} s (goal under 1 s: {}{}).".format(
+                name, sec, "met" if sec < 1 else "missed", "" if sec < 1 else "; " + largest_stage(r["arappp"])))
     return lines
+
+
+# Meshes the speed goal asks to finish in under a second.
+UNDER_ONE_SECOND = ("face", "camelhead")
+
+# Stages that do not overlap, for saying where a run's time went: set-up holds the start map and the
+# first factorization, which run beside it.
+DISJOINT_STAGES = ("set-up", "ARAP++ iterations", "θ search", "guarded", "polish", "stretch polish")
+
+
+def largest_stage(a):
+    """Where most of one ``arappp.unwrap`` run's seconds went, from its own stage timings."""
+    label = max(DISJOINT_STAGES, key=lambda k: a["stages"][k])
+    return "most time in {} ({:.3f} s of {:.3f} s)".format(label, a["stages"][label], a["seconds"])
+
+
+def real_verdict(a, ratios):
+    """'met', or which goal one mesh missed in this run and where its time went."""
+    missed = []
+    if ratios["ANGLE_BASED"] > 1.0:
+        missed.append("÷ ANGLE_BASED {:.2f} > 1".format(ratios["ANGLE_BASED"]))
+    if ratios["MINIMUM_STRETCH"] > 0.3:
+        missed.append("÷ MINIMUM_STRETCH {:.2f} > 0.3".format(ratios["MINIMUM_STRETCH"]))
+    if a["flipped"]:
+        missed.append("{} flipped".format(a["flipped"]))
+    if not missed:
+        return "met"
+    return "missed: {}; {}".format(", ".join(missed), largest_stage(a))
 
 
 def run_worker(method, faces, timeout):
@@ -394,8 +433,9 @@ def report(results, args, out, load, real=()):
     op130, cf130 = cell.get((ref, 130_000)), cell.get(("Blender CONFORMAL", 130_000))
     if op130 and cf130 and "seconds" in op130 and "seconds" in cf130:
         ratio = cf130["seconds"] / op130["seconds"]
-        lines.append("- 130k faces: CONFORMAL {:.2f} s, ARAP++ operator {:.3f} s: {:.1f}× faster (goal ≥ 10×: {}).".format(
-            cf130["seconds"], op130["seconds"], ratio, "met" if ratio >= 10 else "missed"))
+        lines.append("- 130k faces: CONFORMAL {:.2f} s, ARAP++ operator {:.3f} s: {:.1f}× faster (goal ≥ 10×: {}){}.".format(
+            cf130["seconds"], op130["seconds"], ratio, "met" if ratio >= 10 else "missed",
+            "" if ratio >= 10 else "; " + operator_split(op130)))
     for m in (ref, "ARAP++ arappp.unwrap"):
         r = cell.get((m, 1_000_000))
         if r and "seconds" in r:
@@ -409,6 +449,9 @@ def report(results, args, out, load, real=()):
                              r["faces"], m, r["seconds"], "met" if r["seconds"] <= 6 else "missed", r["peak_mb"], total,
                              "met" if total <= 2 else "missed", r["peak_mb"] - r["rss_before_mb"], r["rss_before_mb"],
                              added, "met" if added <= 2 else "missed"))
+            if r["seconds"] > 6 and r.get("phases"):
+                lines[-1] = lines[-1][:-1] + "; " + operator_split(r) + "."
+
     skipped = [r for r in results if "skipped" in r]
     if skipped:
         lines += ["", "Skipped (predicted over {:.0f} s from the previous sizes by a power law): ".format(args.limit)
@@ -468,6 +511,19 @@ def operator_phases(cell, sizes, actual, ref):
         lines.append("| {} | {:.3f} | {} | {:.3f} |".format(
             _k(actual.get(n, n)), r["seconds"], " | ".join("{:.3f}".format(ph.get(k, 0.0)) for k, _ in PHASES), rest))
     return lines
+
+
+def operator_split(r):
+    """Where one operator run's seconds went, from its own phases: the core call, the add-on's other
+    phases (reading the mesh, writing UVs, packing, the report), and Blender's operator machinery."""
+    ph = r["phases"]
+    core = ph.get("core", 0.0)
+    addon = sum(ph.values()) - core
+    slowest = max((k for k in ph if k != "core"), key=lambda k: ph[k], default=None)
+    label = dict(PHASES).get(slowest, slowest)
+    return ("of its {:.2f} s, arappp.unwrap took {:.2f} s, the add-on's other phases {:.2f} s (most: {} {:.2f} s) "
+            "and bpy.ops' machinery and undo step {:.2f} s").format(
+                r["seconds"], core, addon, label, ph.get(slowest, 0.0), r["seconds"] - sum(ph.values()))
 
 
 def _nominal(faces, sizes):
