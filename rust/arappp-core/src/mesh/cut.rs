@@ -71,7 +71,8 @@ pub fn cut_along_seams(vertex_count: usize, faces: &[[u32; 3]], seams: &[[u32; 2
             }
         }
     }
-    half.sort_unstable();
+    // Keys are distinct (one per face corner), so the parallel sort's order is the sequential one.
+    rayon::slice::ParallelSliceMut::par_sort_unstable(&mut half[..]);
 
     for &(a, b) in &seam_keys {
         let i = half.partition_point(|h| (h.0, h.1) < (a, b));

@@ -90,7 +90,8 @@ pub fn orientation(faces: &[[u32; 3]]) -> Result<Vec<bool>, MeshError> {
             }
         }
     }
-    half.sort_unstable();
+    // Keys are distinct (a face has each of its edges once), so the parallel sort's order is the sequential one.
+    rayon::slice::ParallelSliceMut::par_sort_unstable(&mut half[..]);
     // Face adjacency across two-face edges: (neighbour, same direction on the shared edge?).
     // At most one neighbour per edge, so three per face in place: no allocation per face.
     let mut neighbours: Vec<([(u32, bool); 3], u8)> = vec![([(0, false); 3], 0); faces.len()];

@@ -450,8 +450,11 @@ fn solve_island(
     report: &mut IslandReport,
 ) -> Result<Vec<[[f64; 2]; 3]>, MeshError> {
     // Errors leave this function in input ids.
-    orientation(&island.faces).map_err(|e| to_input_ids(e, island, None))?;
-    let topology = Topology::new(island.vertex_count(), &island.faces).map_err(|e| to_input_ids(e, island, None))?;
+    // Two independent walks over the faces (~0.25 s each at 1M faces), side by side; the
+    // orientation's error, when both fail, is the one reported, as when they ran in turn.
+    let (oriented, topology) = rayon::join(|| orientation(&island.faces), || Topology::new(island.vertex_count(), &island.faces));
+    oriented.map_err(|e| to_input_ids(e, island, None))?;
+    let topology = topology.map_err(|e| to_input_ids(e, island, None))?;
     let (genus, boundaries) = (topology.genus(), topology.boundary_loops.len());
     report.genus = Some(genus);
     report.boundaries = Some(boundaries);
