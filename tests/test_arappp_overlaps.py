@@ -206,3 +206,33 @@ def test_unwrap_of_a_disk_reports_no_overlap():
     v, f = height_field(12, 12)
     r = arappp.unwrap(v, f)
     assert [i.overlaps for i in r.islands] == [0] and r.overlapping_islands == []
+
+
+def _helical_ramp(turns: float = 2.0, n: int = 160, m: int = 3, pitch: float = 0.15):
+    """A ramp wound `turns` times round an axis (radii 1 to 1.3, rising `pitch` a turn): a disk whose
+    near-isometric flattening curls round about `turns` times, so it lies over itself."""
+    t = np.linspace(0.0, turns * 2 * np.pi, n + 1)
+    s = np.linspace(1.0, 1.3, m + 1)
+    T, S = np.meshgrid(t, s, indexing="ij")
+    v = np.column_stack([(S * np.cos(T)).ravel(), (S * np.sin(T)).ravel(), (pitch * T / (2 * np.pi)).ravel()])
+    idx = np.arange((n + 1) * (m + 1)).reshape(n + 1, m + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    f = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    return v, f
+
+
+def test_unwrap_counts_an_islands_crossings_on_its_own_boundary_as_the_whole_map_search_does(monkeypatch):
+    # One island solved as it came: the core counts its crossings on its boundary loops, and the
+    # count is the one the whole map's search (here the all-pairs reference) finds; that search is
+    # then not run at all.
+    v, f = _helical_ramp()
+    want_islands, want = _reference(f, arappp.unwrap(v, f).uv)
+    assert want_islands == 1 and sum(want.values()) > 0, "the ramp's map should lie over itself"
+
+    def no_whole_map_search(*args, **kwargs):
+        raise AssertionError("the whole map was searched for an island the core had counted")
+
+    monkeypatch.setattr(arappp._arappp, "overlaps", no_whole_map_search)
+    r = arappp.unwrap(v, f)
+    assert [i.overlaps for i in r.islands] == [sum(want.values())]
+    assert r.overlapping_islands == r.islands

@@ -359,7 +359,15 @@ def _island_crossings(faces: np.ndarray, native: dict) -> list[int]:
 
 
 def _result(native: dict, faces: np.ndarray | None = None) -> Unwrap:
-    crossings = _island_crossings(faces, native) if faces is not None else [0] * len(native["islands"])
+    # The core counts the crossings of islands it solved as they came (on their own boundary loops);
+    # for the others (cut by the core, pinned, laid out after the solve) the whole map is searched.
+    counted = [i.get("overlaps") for i in native["islands"] if i["error"] is None]
+    if faces is None:
+        crossings = [0] * len(native["islands"])
+    elif all(c is not None for c in counted):
+        crossings = [0 if i["error"] is not None else int(i["overlaps"]) for i in native["islands"]]
+    else:
+        crossings = _island_crossings(faces, native)
     islands = [
         IslandReport(
             faces=i["faces"],

@@ -162,3 +162,38 @@ fn the_flip_free_strategy_stops_polishing_a_map_that_will_be_discarded() {
     assert!(lands_on_itself(&stopped.result.uv));
     assert_eq!(stopped.result.metrics.flipped, 0);
 }
+
+/// The crossings `unwrap` counts on an island's own boundary loops are those
+/// the whole map's overlap search finds on that island: here on the four-legged
+/// body cut by seams the caller gives (one island whose map lands on itself)
+/// beside a flat one; a pinned island and one the core cuts are left uncounted.
+#[test]
+fn an_islands_own_crossing_count_is_the_whole_maps() {
+    use arappp_core::topology::Topology;
+    let (mut positions, mut faces) = four_legs(40);
+    let topology = Topology::new(positions.len(), &faces).unwrap();
+    let (_, graph) = arappp_core::cutgraph::auto_cut(&positions, &faces, &topology).unwrap();
+    let seams = graph.edges.clone();
+    let flat = arappp_core::generate::grid(12, 0.0, 1, |_, _| 0.0);
+    let offset = positions.len() as u32;
+    positions.extend(flat.positions.iter().map(|p| [p[0] + 10.0, p[1], p[2]]));
+    faces.extend(flat.faces.iter().map(|f| f.map(|v| v + offset)));
+    let r = arappp_core::unwrap(&positions, &faces, &seams, &[], &product_options()).unwrap();
+    assert_eq!(r.islands.len(), 2);
+    let mut crossed = 0;
+    for island in &r.islands {
+        let f: Vec<[u32; 3]> = island.faces.iter().map(|&i| faces[i as usize]).collect();
+        let t: Vec<[[f64; 2]; 3]> = island.faces.iter().map(|&i| r.corner_uv[i as usize]).collect();
+        let found: usize = overlaps(&f, &t).unwrap().overlapping.iter().map(|o| o.crossings).sum();
+        assert_eq!(island.overlaps, Some(found));
+        crossed += found;
+    }
+    assert!(crossed > 0, "the four-legged body's map should land on itself");
+
+    let pinned = arappp_core::unwrap(&positions, &faces, &seams, &[(offset, [0.0, 0.0])], &product_options()).unwrap();
+    let of = |u: &arappp_core::Unwrap, face: u32| u.islands.iter().find(|i| i.faces.contains(&face)).unwrap().overlaps;
+    assert_eq!(of(&pinned, faces.len() as u32 - 1), None, "a pinned island is counted on the final map");
+    assert!(of(&pinned, 0).is_some());
+    let cut = arappp_core::unwrap(&positions, &faces, &[], &[], &product_options().with_auto_cut(true)).unwrap();
+    assert!(cut.islands.iter().filter(|i| i.faces.contains(&0) || !i.auto_seams.is_empty()).all(|i| i.overlaps.is_none()));
+}

@@ -426,6 +426,38 @@ fn per_corner_uvs_match_per_vertex_uvs_without_seams() {
 }
 
 #[test]
+fn the_whole_maps_metrics_are_those_of_its_uvs_bit_for_bit() {
+    // One island (as given, cut along a seam, and closed with auto_cut) and two islands: the
+    // figures `unwrap` reports for the whole map are exactly the §3.2 metrics of the UVs it returns.
+    let (p, f) = grid(12, 10);
+    let slit: Vec<[u32; 2]> = (0..4).map(|i| [(5 * 13 + i) as u32, (5 * 13 + i + 1) as u32]).collect();
+    let torus = arappp_core::generate::torus(24, 12, 1.0, 0.35);
+    let (c, cf) = cylinder(12, 6);
+    let mut two = f.clone();
+    let offset = p.len() as u32;
+    two.extend(cf.iter().map(|t| t.map(|v| v + offset)));
+    let mut two_p = p.clone();
+    two_p.extend(c.iter().map(|q| [q[0] + 3.0, q[1], q[2]]));
+    let two_seams: Vec<[u32; 2]> = vec![[offset, offset + 12]];
+    for no_flip in [false, true] {
+        let options = Options::default().with_no_flip(no_flip);
+        let cut = options.clone().with_auto_cut(true);
+        let runs = [
+            ("grid", 1, unwrap(&p, &f, &[], &[], &options).unwrap(), &p, &f),
+            ("slit grid", 1, unwrap(&p, &f, &slit, &[], &options).unwrap(), &p, &f),
+            ("torus", 1, unwrap(&torus.positions, &torus.faces, &[], &[], &cut).unwrap(), &torus.positions, &torus.faces),
+            ("grid and tube", 2, unwrap(&two_p, &two, &two_seams, &[], &options).unwrap(), &two_p, &two),
+        ];
+        for (name, islands, u, positions, faces) in runs {
+            assert!(failures(&u).is_empty(), "{name}: {:?}", failures(&u));
+            assert_eq!(u.islands.len(), islands, "{name}");
+            let measured = arappp_core::distortion(positions, faces, &u.corner_uv).unwrap();
+            assert_eq!(u.metrics, Some(measured), "{name}, no_flip {no_flip}");
+        }
+    }
+}
+
+#[test]
 fn per_corner_uvs_agree_at_vertices_no_seam_passes() {
     // A slit from the boundary into a grid: one island, vertices off the slit single-valued.
     let (nx, ny) = (10, 8);

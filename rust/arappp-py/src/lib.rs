@@ -279,6 +279,7 @@ fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, Py
         i.set_item("pins", island.pins)?;
         i.set_item("pin_flips", island.pin_flips)?;
         i.set_item("duplicate_of", PyArray1::from_slice(py, &island.duplicate_of))?;
+        i.set_item("overlaps", island.overlaps)?;
         islands.append(i)?;
     }
     d.set_item("islands", islands)?;

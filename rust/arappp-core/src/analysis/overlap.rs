@@ -227,7 +227,7 @@ fn segments_fold(p: [f64; 2], q: [f64; 2], r: [f64; 2], s: [f64; 2]) -> bool {
 
 /// Crossings among one island's boundary segments `segments` (UV endpoints
 /// and the mesh edge each comes from): the count and the first pair found.
-fn boundary_crossings(segments: &[([f64; 2], [f64; 2], [u32; 2])]) -> (usize, Option<[[u32; 2]; 2]>) {
+pub(crate) fn boundary_crossings(segments: &[([f64; 2], [f64; 2], [u32; 2])]) -> (usize, Option<[[u32; 2]; 2]>) {
     let n = segments.len();
     if n < 4 {
         return (0, None);

@@ -1215,7 +1215,8 @@ pub fn unwrap_charts(
         }
     }
     let failed = charts.iter().filter(|(_, passes)| !passes).count();
-    let islands = charts.into_iter().map(|(r, _)| r).collect();
+    // Scaled and laid out since their solve: their crossings are counted on the final map.
+    let islands = charts.into_iter().map(|(r, _)| IslandReport { overlaps: None, ..r }).collect();
     let mut duplicate_faces = search.duplicates;
     duplicate_faces.sort_unstable();
     let unwrap = crate::pipeline::unwrap::assemble(positions, faces, uv, islands, duplicate_faces, search.timings, start)?;
@@ -1407,7 +1408,8 @@ pub(crate) fn mend_overlaps(
         if judged.iter().all(|(r, _)| r.pins == 0) {
             shelve(&judged, &mut uv);
         }
-        let mut parts: Vec<IslandReport> = judged.into_iter().map(|(r, _)| r).collect();
+        // Scaled and laid out since their solve: their crossings are counted on the final map.
+        let mut parts: Vec<IslandReport> = judged.into_iter().map(|(r, _)| IslandReport { overlaps: None, ..r }).collect();
         if let Some(piece) = parts.first_mut() {
             piece.timings.add(&discarded);
         }

@@ -71,6 +71,12 @@ pub struct IslandReport {
     /// three vertices, either orientation): the input ids of those others.
     /// Empty for every other island.
     pub duplicate_of: Vec<u32>,
+    /// Crossings of the island's UV boundary (as [`crate::overlaps`] counts
+    /// them), counted on its own boundary loops for an island solved as it
+    /// came, without pins; `None` for the others (cut by the core, pinned,
+    /// failed, or moved after the solve), whose count a caller takes from
+    /// the final map with [`crate::overlaps`].
+    pub overlaps: Option<usize>,
 }
 
 impl IslandReport {
@@ -89,6 +95,7 @@ impl IslandReport {
             pins: 0,
             pin_flips: 0,
             duplicate_of: Vec::new(),
+            overlaps: None,
         }
     }
 }
@@ -187,7 +194,14 @@ pub(crate) fn finish(positions: &[[f64; 3]], faces: &[[u32; 3]], solved: Solved)
         // Every phase summed over islands; `total` stays the call's wall time.
         timings.add(&report.timings);
     }
-    assemble(positions, faces, solved.corner_uv, solved.islands, solved.duplicate_faces, timings, solved.start)
+    // One island holding every face in input order, its UVs as solved: the whole map's figures are
+    // that island's, measured on the same triangles and UVs in the same order, so the same bits
+    // (a second pass over them took 0.1 s at 1M faces).
+    let whole = match solved.islands.as_slice() {
+        [r] if r.error.is_none() && r.faces.len() == faces.len() && r.faces.iter().enumerate().all(|(i, &f)| f as usize == i) => r.metrics,
+        _ => None,
+    };
+    assemble_measured(positions, faces, solved.corner_uv, solved.islands, solved.duplicate_faces, timings, solved.start, whole)
 }
 
 /// The front door without extending overlapping automatic cuts: what Auto
@@ -212,21 +226,43 @@ pub(crate) fn assemble(
     corner_uv: Vec<[[f64; 2]; 3]>,
     islands: Vec<IslandReport>,
     duplicate_faces: Vec<Vec<u32>>,
-    mut timings: Timings,
+    timings: Timings,
     start: Instant,
 ) -> Result<Unwrap, MeshError> {
+    assemble_measured(positions, faces, corner_uv, islands, duplicate_faces, timings, start, None)
+}
+
+/// [`assemble`], with the whole map's metrics already known (`whole`) or measured here (`None`).
+#[allow(clippy::too_many_arguments)] // private, two callers
+fn assemble_measured(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    corner_uv: Vec<[[f64; 2]; 3]>,
+    islands: Vec<IslandReport>,
+    duplicate_faces: Vec<Vec<u32>>,
+    mut timings: Timings,
+    start: Instant,
+    whole: Option<Metrics>,
+) -> Result<Unwrap, MeshError> {
     let ok = || islands.iter().filter(|r| r.error.is_none());
-    let ok_faces: Vec<[u32; 3]> = ok().flat_map(|r| r.faces.iter().map(|&f| faces[f as usize])).collect();
-    let ok_uv: Vec<[[f64; 2]; 3]> = ok().flat_map(|r| r.faces.iter().map(|&f| corner_uv[f as usize])).collect();
+    let ok_faces = ok().map(|r| r.faces.len()).sum::<usize>();
     // No face unwrapped: no figure at all, rather than zeros that read as a perfect map.
-    let metrics = if ok_faces.is_empty() { None } else { Some(distortion(positions, &ok_faces, &ok_uv)?) };
+    let metrics = match whole {
+        Some(m) => Some(m),
+        None if ok_faces == 0 => None,
+        None => {
+            let ok_faces: Vec<[u32; 3]> = ok().flat_map(|r| r.faces.iter().map(|&f| faces[f as usize])).collect();
+            let ok_uv: Vec<[[f64; 2]; 3]> = ok().flat_map(|r| r.faces.iter().map(|&f| corner_uv[f as usize])).collect();
+            Some(distortion(positions, &ok_faces, &ok_uv)?)
+        }
+    };
     let largest = ok().fold(None, |best: Option<&IslandReport>, r| match best {
         Some(b) if b.faces.len() >= r.faces.len() => Some(b),
         _ => Some(r),
     });
     let history = largest.map(|r| r.history.clone()).unwrap_or_default();
     timings.total = start.elapsed().as_secs_f64();
-    Ok(Unwrap { corner_uv, metrics, unwrapped_faces: ok_faces.len(), duplicate_faces, history, islands, timings })
+    Ok(Unwrap { corner_uv, metrics, unwrapped_faces: ok_faces, duplicate_faces, history, islands, timings })
 }
 
 /// A piece of the input to unwrap on its own.
@@ -509,6 +545,11 @@ fn solve_island(
     island_options.solver.fixed_vertex =
         options.solver().fixed_vertex.and_then(|fixed| (0..solve_positions.len()).find(|&v| input_vertex(v) == fixed).map(|v| v as u32));
 
+    // An island solved as it came, without pins, has the boundary loops of its topology as its UV
+    // boundary: its crossings are counted on them, instead of a caller searching the whole map for
+    // the boundary again (0.16 s at 1M faces). Pins could weld it to a neighbour across a seam,
+    // which the whole map's search sees and these loops do not.
+    let own_boundary = (recut.is_none() && pins.is_empty()).then(|| topology.boundary_loops.clone());
     // An island solved as it is reuses its topology; a cut one has new faces.
     let result = match recut {
         None => arappp_with_topology(&solve_positions, solve_faces, topology, &pins, &island_options),
@@ -519,12 +560,25 @@ fn solve_island(
     report.timings = result.timings;
 
     let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| result.uv[v as usize])).collect();
+    report.overlaps = own_boundary.map(|loops| loop_crossings(&loops, &result.uv, input_vertex));
     let metrics = distortion(&solve_positions, solve_faces, &corner_uv)?;
     if options.no_flip() && !pins.is_empty() {
         report.pin_flips = metrics.flipped + metrics.degenerate;
     }
     report.metrics = Some(metrics);
     Ok(corner_uv)
+}
+
+/// Crossings among the edges of boundary `loops` (vertex ids) of a map
+/// `uv` (per vertex), as [`crate::overlaps`] counts them on an island's
+/// boundary half-edges; `input_vertex` names the edges' ends in input ids.
+fn loop_crossings(loops: &[Vec<u32>], uv: &[[f64; 2]], input_vertex: impl Fn(usize) -> u32) -> usize {
+    let segments: Vec<([f64; 2], [f64; 2], [u32; 2])> = loops
+        .iter()
+        .flat_map(|l| (0..l.len()).map(move |k| (l[k] as usize, l[(k + 1) % l.len()] as usize)))
+        .map(|(a, b)| (uv[a], uv[b], [input_vertex(a), input_vertex(b)]))
+        .collect();
+    crate::analysis::overlap::boundary_crossings(&segments).0
 }
 
 /// Rewrites the vertex and face ids of an island's error into input ids.
