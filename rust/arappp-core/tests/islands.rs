@@ -439,10 +439,17 @@ fn the_whole_maps_metrics_are_those_of_its_uvs_bit_for_bit() {
     let mut two_p = p.clone();
     two_p.extend(c.iter().map(|q| [q[0] + 3.0, q[1], q[2]]));
     let two_seams: Vec<[u32; 2]> = vec![[offset, offset + 12]];
+    // Two boundaries (§4.5), a tall bump whose plain map folds (the flip-free polish), pins.
+    let (hp, hf) = cylinder(16, 5);
+    let tall = arappp_core::generate::bump(3000, 4.0, 0.2);
+    let pins = [(0u32, [0.0, 0.0]), (12u32, [1.0, 0.0])];
     for no_flip in [false, true] {
         let options = Options::default().with_no_flip(no_flip);
         let cut = options.clone().with_auto_cut(true);
         let runs = [
+            ("open tube (two boundaries)", 1, unwrap(&hp, &hf, &[], &[], &options).unwrap(), &hp, &hf),
+            ("tall bump", 1, unwrap(&tall.positions, &tall.faces, &[], &[], &options).unwrap(), &tall.positions, &tall.faces),
+            ("pinned grid", 1, unwrap(&p, &f, &[], &pins, &options).unwrap(), &p, &f),
             ("grid", 1, unwrap(&p, &f, &[], &[], &options).unwrap(), &p, &f),
             ("slit grid", 1, unwrap(&p, &f, &slit, &[], &options).unwrap(), &p, &f),
             ("torus", 1, unwrap(&torus.positions, &torus.faces, &[], &[], &cut).unwrap(), &torus.positions, &torus.faces),
@@ -451,6 +458,9 @@ fn the_whole_maps_metrics_are_those_of_its_uvs_bit_for_bit() {
         for (name, islands, u, positions, faces) in runs {
             assert!(failures(&u).is_empty(), "{name}: {:?}", failures(&u));
             assert_eq!(u.islands.len(), islands, "{name}");
+            if name == "tall bump" && !no_flip {
+                assert!(flipped(&u) > 0, "the tall bump's plain map should fold, so the flip-free run polishes it");
+            }
             let measured = arappp_core::distortion(positions, faces, &u.corner_uv).unwrap();
             assert_eq!(u.metrics, Some(measured), "{name}, no_flip {no_flip}");
         }

@@ -561,7 +561,10 @@ fn solve_island(
 
     let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| result.uv[v as usize])).collect();
     report.overlaps = own_boundary.map(|loops| loop_crossings(&loops, &result.uv, input_vertex));
-    let metrics = distortion(&solve_positions, solve_faces, &corner_uv)?;
+    // Every strategy measures its map on the mesh it was given (`distortion_per_vertex` or the
+    // solver's kept `SurfaceReference`, the same sums in the same order as `distortion` of these
+    // corners), so its figures are the island's, bit for bit; measuring again took 0.1 s at 1M faces.
+    let metrics = result.metrics;
     if options.no_flip() && !pins.is_empty() {
         report.pin_flips = metrics.flipped + metrics.degenerate;
     }
