@@ -435,7 +435,7 @@ def report(results, args, out, load, real=()):
         ratio = cf130["seconds"] / op130["seconds"]
         lines.append("- 130k faces: CONFORMAL {:.2f} s, ARAP++ operator {:.3f} s: {:.1f}× faster (goal ≥ 10×: {}){}.".format(
             cf130["seconds"], op130["seconds"], ratio, "met" if ratio >= 10 else "missed",
-            "" if ratio >= 10 else "; " + operator_split(op130)))
+            "" if ratio >= 10 or not op130.get("phases") else "; " + operator_split(op130)))
     for m in (ref, "ARAP++ arappp.unwrap"):
         r = cell.get((m, 1_000_000))
         if r and "seconds" in r:
