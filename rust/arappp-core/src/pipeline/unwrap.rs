@@ -560,7 +560,7 @@ fn solve_island(
     report.timings = result.timings;
 
     let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| result.uv[v as usize])).collect();
-    report.overlaps = own_boundary.map(|loops| loop_crossings(&loops, &result.uv, input_vertex));
+    report.overlaps = own_boundary.map(|loops| loop_crossings(&loops, &result.uv));
     // Every strategy measures its map on the mesh it was given (`distortion_per_vertex` or the
     // solver's kept `SurfaceReference`, the same sums in the same order as `distortion` of these
     // corners), so its figures are the island's, bit for bit; measuring again took 0.1 s at 1M faces.
@@ -574,12 +574,13 @@ fn solve_island(
 
 /// Crossings among the edges of boundary `loops` (vertex ids) of a map
 /// `uv` (per vertex), as [`crate::overlaps`] counts them on an island's
-/// boundary half-edges; `input_vertex` names the edges' ends in input ids.
-fn loop_crossings(loops: &[Vec<u32>], uv: &[[f64; 2]], input_vertex: impl Fn(usize) -> u32) -> usize {
+/// boundary half-edges. Only the count is kept, so the edges carry the
+/// loops' own vertex ids (the search names them only in its example pair).
+fn loop_crossings(loops: &[Vec<u32>], uv: &[[f64; 2]]) -> usize {
     let segments: Vec<([f64; 2], [f64; 2], [u32; 2])> = loops
         .iter()
-        .flat_map(|l| (0..l.len()).map(move |k| (l[k] as usize, l[(k + 1) % l.len()] as usize)))
-        .map(|(a, b)| (uv[a], uv[b], [input_vertex(a), input_vertex(b)]))
+        .flat_map(|l| (0..l.len()).map(move |k| [l[k], l[(k + 1) % l.len()]]))
+        .map(|[a, b]| (uv[a as usize], uv[b as usize], [a, b]))
         .collect();
     crate::analysis::overlap::boundary_crossings(&segments).0
 }
