@@ -3,7 +3,7 @@
 speed on every shared mesh (../shared/meshes and ../shared/meshes/real) against Blender's unwraps.
 
     .venv/bin/python blender_scripts/bench.py [--sizes 10000 30000 ...] [--limit 120] [--out out/bench]
-                                              [--tables heightfield real] [--meshes cow homer ...]
+                                              [--tables heightfield real] [--meshes cow homer ...] [--quick]
 
 One single-island height field (mesh_sets.heightfield, three bumps) at each size. Every (method, size)
 runs in its own worker process, so each peak memory is its own: the worker resets the kernel's peak-RSS
@@ -95,11 +95,16 @@ STAGES = (("set-up", "setup"), ("start map", "start_map"), ("factorizations", "f
 
 
 def real_meshes():
+    """(name, mesh) of every shared mesh (``real/`` for the closed models), then the generated ``gen/holes``
+    and ``gen/torus`` (closed), which the table runs only when named (``--meshes gen/``, ``--quick``)."""
     import mesh_sets as ms
     out = []
     for folder in (ms.SHARED_MESHES, ms.SHARED_MESHES / "real"):
         if folder.is_dir():
             out += [(("real/" if folder.name == "real" else "") + m.name, m) for m in ms.shared_meshes(folder)]
+    V, F = ms.heightfield(41, "bumps", holes=True)
+    out.append(("gen/holes", ms.Mesh("gen_holes", V, F, source="generated")))
+    out.append(("gen/torus", ms.generated_torus(32, 10)))
     return out
 
 
@@ -299,7 +304,11 @@ def main(argv=None):
     ap.add_argument("--tables", nargs="*", default=["heightfield", "real"], choices=["heightfield", "real"])
     ap.add_argument("--meshes", nargs="*", help="shared meshes of the second table, by name prefix")
     ap.add_argument("--real-worker", help=argparse.SUPPRESS)
+    ap.add_argument("--quick", action="store_true",
+                    help="every code path on small inputs (make test): one 3k-face size, the generated meshes only")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.sizes, args.meshes = [3000], ["gen/"]
     if args.worker:
         worker(args.worker[0], int(args.worker[1]))
         return 0
@@ -337,7 +346,9 @@ def main(argv=None):
             (out / "bench.json").write_text(json.dumps(results, indent=1))
     real = []
     if "real" in args.tables:
-        names = [n for n, _ in real_meshes() if not args.meshes or any(n.startswith(p) for p in args.meshes)]
+        wanted = (lambda n: any(n.startswith(p) for p in args.meshes)) if args.meshes else \
+            (lambda n: not n.startswith("gen/"))
+        names = [n for n, _ in real_meshes() if wanted(n)]
         print("bench: {} shared meshes against Blender's unwraps".format(len(names)), flush=True)
         real = run_real(names, timeout=20 * args.limit)
     out.mkdir(parents=True, exist_ok=True)

@@ -1,12 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """ARAP++ against Blender's unwraps, xatlas and the baselines, and the paper's tables redone.
 
-    .venv/bin/python blender_scripts/compare.py [--out out/compare] [--only NAME ...] [--no-layouts]
+    .venv/bin/python blender_scripts/compare.py [--out out/compare] [--only NAME ...] [--no-layouts] [--quick]
 
 One headless bpy session over every mesh in ../shared/meshes (skipped with a message when absent), a few
 generated height fields and Suzanne with seams. Every method's UVs are gathered per face corner and
 measured by the same code (uv_measure.measure -> arappp.distortion). Writes report.md, plots and UV
-layout pictures to out/compare/.
+layout pictures to out/compare/. ``--quick`` (what ``make test`` runs) goes down every code path of the full
+run on small generated meshes only: a height field (Tables 1 and 2), one with holes, one with a tall peak
+(Table 4) and a closed torus that the automatic cut opens (Auto Seams, and Table 2 on a cut mesh).
 """
 
 import argparse
@@ -348,6 +350,7 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ms.REPO / "out" / "compare"))
     ap.add_argument("--only", nargs="*", help="only these mesh names")
     ap.add_argument("--no-layouts", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="small generated meshes only, every code path (make test)")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -357,12 +360,22 @@ def main(argv=None):
     t_start = time.perf_counter()
 
     meshes = []
-    if ms.SHARED_MESHES.is_dir():
-        meshes += ms.shared_meshes()
+    closed = ms.closed_meshes
+    if args.quick:
+        meshes += ms.generated_meshes(n=17)
+        torus = ms.generated_torus(32, 10)
+        meshes.append(ms.Mesh(torus.name, torus.V, torus.F, source=torus.source,
+                              note="closed, no seam file: cut by arappp auto_cut, the same cut given to every method"))
+        closed = lambda: [torus]  # noqa: E731
+        table2 = ("gen_torus", "gen_bumps")
     else:
-        log("compare: {} not found; the shared meshes are skipped, only generated ones run".format(ms.SHARED_MESHES))
-    meshes += ms.generated_meshes()
-    meshes.append(ms.suzanne_mesh())
+        if ms.SHARED_MESHES.is_dir():
+            meshes += ms.shared_meshes()
+        else:
+            log("compare: {} not found; the shared meshes are skipped, only generated ones run".format(ms.SHARED_MESHES))
+        meshes += ms.generated_meshes()
+        meshes.append(ms.suzanne_mesh())
+        table2 = TABLE2_MESHES
     if args.only:
         meshes = [m for m in meshes if m.name in args.only]
 
@@ -375,7 +388,7 @@ def main(argv=None):
         results.append((mesh, rows))
 
     auto_seams = []
-    for mesh in ms.closed_meshes():
+    for mesh in closed():
         if args.only and mesh.name not in args.only:
             continue
         log("auto seams: {} (V={}, F={})".format(mesh.name, len(mesh.V), len(mesh.F)))
@@ -385,7 +398,7 @@ def main(argv=None):
     by_name = {m.name: m for m, _ in results}
     log("paper tables")
     t1 = paper_table1([by_name[n] for n in TABLE1_MESHES if n in by_name])
-    t2 = paper_table2([by_name[n] for n in TABLE2_MESHES if n in by_name])
+    t2 = paper_table2([by_name[n] for n in table2 if n in by_name])
 
     log("plots and layouts")
     plots(results, out)
@@ -397,8 +410,9 @@ def main(argv=None):
 
     data = dict(
         bpy=bpy.app.version_string, arappp=arappp.__version__, operator=where,
-        shared_meshes=str(ms.SHARED_MESHES) if ms.SHARED_MESHES.is_dir() else None, only=args.only,
-        table1_meshes=list(TABLE1_MESHES), table2_meshes=list(TABLE2_MESHES), table4_meshes=list(TABLE4_MESHES),
+        shared_meshes=str(ms.SHARED_MESHES) if ms.SHARED_MESHES.is_dir() and not args.quick else None,
+        only=args.only, quick=args.quick,
+        table1_meshes=list(TABLE1_MESHES), table2_meshes=list(table2), table4_meshes=list(TABLE4_MESHES),
         meshes=[dict(mesh=m.name, vertices=len(m.V), faces=len(m.F), boundary_loops=m.boundary_loops, note=m.note,
                      planar=is_planar(m.V), layout=m.name in layout_names,
                      rows=[{k: v for k, v in r.items() if k != "uv"} for r in rows]) for m, rows in results],

@@ -90,7 +90,12 @@ def closed_meshes(folder=SHARED_MESHES / "real"):
             if p.suffix.lower() == ".obj":
                 V, F = arappp.read_mesh(p)
                 out.append(Mesh(p.stem, V, F, source=str(p), note="closed model, no seams"))
-    n_major, n_minor = 64, 20
+    out.append(generated_torus())
+    return out
+
+
+def generated_torus(n_major=64, n_minor=20):
+    """A closed genus-1 torus of 2 n_major n_minor triangles (no seams): what only a cut can open."""
     i, j = np.meshgrid(np.arange(n_major), np.arange(n_minor), indexing="ij")
     u, w = 2 * np.pi * i.ravel() / n_major, 2 * np.pi * j.ravel() / n_minor
     V = np.column_stack([(1 + 0.35 * np.cos(w)) * np.cos(u), (1 + 0.35 * np.cos(w)) * np.sin(u), 0.35 * np.sin(w)])
@@ -98,8 +103,7 @@ def closed_meshes(folder=SHARED_MESHES / "real"):
     idx = lambda x, y: (x % n_major) * n_minor + (y % n_minor)  # noqa: E731
     F = np.concatenate([np.column_stack([idx(a, b), idx(a + 1, b), idx(a + 1, b + 1)]),
                         np.column_stack([idx(a, b), idx(a + 1, b + 1), idx(a, b + 1)])]).astype(np.int64)
-    out.append(Mesh("gen_torus", V, F, source="generated", note="closed genus 1, generated"))
-    return out
+    return Mesh("gen_torus", V, F, source="generated", note="closed genus 1, generated")
 
 
 def heightfield(n, kind="bumps", holes=False):
@@ -145,13 +149,14 @@ def heightfield_faces(target_faces, kind="bumps"):
     return heightfield(n, kind)
 
 
-def generated_meshes():
+def generated_meshes(n=41):
+    """The three generated surfaces of the comparison, n x n vertices (the one with holes 5/4 as many)."""
     out = []
-    V, F = heightfield(41, "bumps")
+    V, F = heightfield(n, "bumps")
     out.append(Mesh("gen_bumps", V, F, source="generated height field, 3 Gaussian bumps"))
-    V, F = heightfield(41, "peak")
+    V, F = heightfield(n, "peak")
     out.append(Mesh("gen_peak", V, F, source="generated height field, one tall Gaussian (high curvature)"))
-    V, F = heightfield(51, "bumps", holes=True)
+    V, F = heightfield(n + (n - 1) // 4, "bumps", holes=True)
     out.append(Mesh("gen_holes", V, F, source="generated height field with 2 holes (3 boundary loops)"))
     return out
 

@@ -36,8 +36,27 @@ def run_arappp(V, F, seams=None, **opts):
     return r, time.perf_counter() - t
 
 
+def face_components(F, vertex_count):
+    """(F,) label of each face's vertex-connected component, 0..k-1 in the order of the lowest face."""
+    F = np.asarray(F, np.int64)
+    label = np.arange(vertex_count)
+    while True:  # propagate the least label over faces until no face joins two labels (a few passes)
+        low = label[F].min(axis=1)
+        new = label.copy()
+        np.minimum.at(new, F.ravel(), np.repeat(low, 3))
+        new = new[new]  # pointer jumping: follow the chain to its root
+        if np.array_equal(new, label):
+            break
+        label = new
+    _, first, comp = np.unique(label[F[:, 0]], return_index=True, return_inverse=True)
+    order = np.argsort(np.argsort(first))  # renumber by lowest face
+    return order[comp]
+
+
 def run_baseline(fn, V, F, seams=None, **opts):
-    """arappp.lscm / arappp.arap on one disk: a seamed mesh is cut first; UVs come back per corner."""
+    """arappp.lscm / arappp.arap, which take one disk each: a seamed mesh is cut first, and every connected
+    piece of the cut is solved on its own (a closed model's automatic cut can give several charts). UVs
+    come back per corner; the result returned is the largest piece's (its history is the one reported)."""
     import arappp
     t0 = time.perf_counter()
     if seams is not None and len(seams):
@@ -45,10 +64,22 @@ def run_baseline(fn, V, F, seams=None, **opts):
         Vc, Fc = V[cut.original_vertex], cut.faces
     else:
         Vc, Fc = V, F
+    comp = face_components(Fc, len(Vc))
+    pieces = np.bincount(comp)
     t = time.perf_counter()
-    r = fn(Vc, Fc, **opts)
-    sec = time.perf_counter() - t
-    return r, r.uv, sec, t - t0
+    if len(pieces) == 1:
+        r = fn(Vc, Fc, **opts)
+        return r, r.uv, time.perf_counter() - t, t - t0
+    uv = np.empty((len(Fc), 3, 2))
+    largest = None
+    for k in range(len(pieces)):
+        faces = np.flatnonzero(comp == k)
+        used, local = np.unique(Fc[faces], return_inverse=True)
+        r = fn(Vc[used], local.reshape(-1, 3), **opts)
+        uv[faces] = r.uv
+        if k == int(np.argmax(pieces)):
+            largest = r
+    return largest, uv, time.perf_counter() - t, t - t0
 
 
 # ---- Blender ---------------------------------------------------------------------------------------

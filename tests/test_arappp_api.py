@@ -32,7 +32,10 @@ def test_result_types(bump):
     assert r.uv.shape == (len(f), 3, 2) and r.uv.dtype == np.float64 and r.uv.flags.c_contiguous
     assert set(r.metrics) == METRIC_KEYS
     assert isinstance(r.metrics["flipped"], int) and isinstance(r.metrics["angle"], float)
-    assert set(r.timings) == TIMING_KEYS and r.timings["total"] >= 0
+    assert set(r.timings) == TIMING_KEYS
+    # The phases are parts of the whole call: each is measured inside it, and the call did work.
+    t = r.timings
+    assert t["total"] > 0 and t["setup"] + t["local"] + t["solve"] <= t["total"] and t["start_map"] <= t["setup"]
     assert r.history and all(set(h) == METRIC_KEYS | {"iteration", "energy"} for h in r.history)
     (island,) = r.islands
     assert island.ok and island.error is None and island.error_kind is None

@@ -212,7 +212,10 @@ def test_per_face_distortion_aggregates_to_the_metrics():
     for key in ("angle", "area", "l2_stretch"):
         assert got[key] == pytest.approx(want[key], rel=1e-12), key
     assert np.all(fd.sigma[:, 0] >= fd.sigma[:, 1])
+    # A degenerate face has no UV-to-surface map: its σ and L² are +∞ by definition, on every machine.
+    assert fd.sigma[11].tolist() == [np.inf, np.inf] and fd.l2_stretch[11] == np.inf
     ok = ~fd.degenerate
+    assert np.isfinite(fd.sigma[ok]).all()
     np.testing.assert_allclose(fd.l2_stretch[ok], np.sqrt((fd.sigma[ok] ** 2).sum(axis=1) / 2), rtol=1e-12)
     # σ1 σ2 is the area ratio of the UV-to-surface map.
     np.testing.assert_allclose(fd.sigma[ok].prod(axis=1), fd.area_3d[ok] / np.abs(fd.uv_area[ok]), rtol=1e-9)

@@ -3,19 +3,11 @@
 use arappp_core::fitting::{authalic_delta, authalic_energy, fitting_matrix, singular_values};
 use arappp_core::generate::{cylinder_patch, grid, notched_disk, unit_noise};
 use arappp_core::{arappp, distortion, distortion_per_vertex, Fitting, MeshError, Options, Solver, Weights};
-use std::path::PathBuf;
+
+mod support;
+use support::shared_mesh;
 
 const ALL_WEIGHTS: [Weights; 5] = [Weights::Uniform, Weights::ShapePreserving, Weights::MeanValue, Weights::Cotan, Weights::Intrinsic];
-
-fn shared(name: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes").join(name);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("SKIP: {} is absent (../shared/meshes is not beside this checkout)", p.display());
-        None
-    }
-}
 
 fn converge() -> Options {
     Options::default().with_max_iterations(5000).with_tolerance(0.0)
@@ -269,14 +261,11 @@ fn zero_area_and_needle_triangles_get_a_valid_map() {
     }
 }
 
-fn shared_mesh(name: &str) -> Option<arappp_core::io::MeshData> {
-    shared(name).map(|p| arappp_core::io::read_mesh(&p).unwrap())
-}
-
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn shared_disk_meshes_unwrap_without_flips_and_below_the_initial_area_distortion() {
     for name in ["nefertiti.off", "three_peaks.off", "bump-domain.obj", "camel_b.obj", "face.obj"] {
-        let Some(m) = shared_mesh(name) else { return };
+        let m = shared_mesh(name);
         let r = arappp(&m.positions, &m.faces, &Options::default()).unwrap();
         let h = &r.history;
         let w: Vec<String> = h.iter().map(|x| format!("{:.6e}", x.energy)).collect();
@@ -291,9 +280,10 @@ fn shared_disk_meshes_unwrap_without_flips_and_below_the_initial_area_distortion
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn energy_falls_in_the_first_iteration_but_need_not_fall_at_every_one() {
     for name in ["nefertiti.off", "three_peaks.off", "bump-domain.obj", "mushroom.off"] {
-        let Some(m) = shared_mesh(name) else { return };
+        let m = shared_mesh(name);
         let r = arappp(&m.positions, &m.faces, &Options::default().with_max_iterations(8).with_tolerance(0.0)).unwrap();
         let w: Vec<f64> = r.history.iter().map(|x| x.energy).collect();
         let w_text: Vec<String> = w.iter().map(|x| format!("{x:.6e}")).collect();
@@ -304,9 +294,10 @@ fn energy_falls_in_the_first_iteration_but_need_not_fall_at_every_one() {
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn report_flips_on_sliver_and_high_curvature_meshes() {
     for name in ["camelhead.off", "mushroom.off"] {
-        let Some(m) = shared_mesh(name) else { return };
+        let m = shared_mesh(name);
         let r = arappp(&m.positions, &m.faces, &Options::default()).unwrap();
         eprintln!("{name}: plain ARAP++ {:?}", r.metrics);
         assert!(r.uv.iter().all(|p| p[0].is_finite() && p[1].is_finite()));
@@ -326,9 +317,15 @@ fn auto_initial_map_starts_near_developable_patches_at_their_solution_and_stays_
     let paper = arappp(&c.positions, &c.faces, &Options::default()).unwrap();
     let auto = arappp(&c.positions, &c.faces, &Options::default().with_initial_map(InitialMap::Auto)).unwrap();
     assert!(auto.metrics.area < 0.1 * paper.metrics.area, "{:?} vs {:?}", auto.metrics, paper.metrics);
+}
+
+#[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
+fn auto_initial_map_is_flip_free_on_the_shared_disks() {
+    use arappp_core::InitialMap;
     // Whatever it picks, the start is flip-free (LSCM folds three_peaks, so Auto keeps Floater's map there).
     for name in ["three_peaks.off", "nefertiti.off", "mushroom.off"] {
-        let Some(mesh) = shared_mesh(name) else { return };
+        let mesh = shared_mesh(name);
         let s = Solver::new(&mesh.positions, &mesh.faces, &Options::default().with_initial_map(InitialMap::Auto)).unwrap();
         let start = distortion_per_vertex(&mesh.positions, &mesh.faces, s.initial_uv()).unwrap();
         assert_eq!((start.flipped, start.degenerate), (0, 0), "{name}: {start:?}");
@@ -344,21 +341,25 @@ fn an_island_of_only_collinear_triangles_has_no_flip_free_map_and_says_which_fac
     }
 }
 
+fn check_finite_no_flip_history(name: &str, pos: &[[f64; 3]], faces: &[[u32; 3]]) {
+    let plain = arappp(pos, faces, &Options::default()).unwrap();
+    let r = arappp(pos, faces, &Options::default().with_no_flip(true)).unwrap();
+    eprintln!("{name}: plain flipped {}, no-flip {:?}", plain.metrics.flipped, r.metrics);
+    assert_eq!(r.metrics.flipped, 0, "{name}");
+    assert!(r.history.iter().all(|h| h.energy.is_finite()), "{name}: {:?}", r.history.iter().map(|h| h.energy).collect::<Vec<_>>());
+}
+
 #[test]
 fn no_flip_history_reports_a_finite_energy_for_every_record() {
-    use arappp_core::generate::sphere_cap;
-    let cap = sphere_cap(24, 2.6);
-    let mut meshes = vec![("sphere cap".to_string(), cap.positions, cap.faces)];
-    if let Some(m) = shared_mesh("mushroom.off") {
-        meshes.push(("mushroom.off".into(), m.positions, m.faces));
-    }
-    for (name, pos, faces) in meshes {
-        let plain = arappp(&pos, &faces, &Options::default()).unwrap();
-        let r = arappp(&pos, &faces, &Options::default().with_no_flip(true)).unwrap();
-        eprintln!("{name}: plain flipped {}, no-flip {:?}", plain.metrics.flipped, r.metrics);
-        assert_eq!(r.metrics.flipped, 0, "{name}");
-        assert!(r.history.iter().all(|h| h.energy.is_finite()), "{name}: {:?}", r.history.iter().map(|h| h.energy).collect::<Vec<_>>());
-    }
+    let cap = arappp_core::generate::sphere_cap(24, 2.6);
+    check_finite_no_flip_history("sphere cap", &cap.positions, &cap.faces);
+}
+
+#[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
+fn no_flip_history_reports_a_finite_energy_for_every_record_on_mushroom() {
+    let m = shared_mesh("mushroom.off");
+    check_finite_no_flip_history("mushroom.off", &m.positions, &m.faces);
 }
 
 /// The large-island fast path: the symmetrised shape-preserving start is still a
@@ -366,12 +367,18 @@ fn no_flip_history_reports_a_finite_energy_for_every_record() {
 /// mean of its ring — and so still flip-free, on planar and curved islands.
 #[test]
 fn symmetrised_shape_preserving_start_is_a_flip_free_convex_combination_map() {
-    use arappp_core::generate::bump;
+    check_convex_combination_start(vec![("notched disk", notched_disk(12, 5)), ("bump", arappp_core::generate::bump(20_000, 0.2, 0.3))]);
+}
+
+#[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
+fn symmetrised_shape_preserving_start_is_a_flip_free_convex_combination_map_on_camel_b() {
+    let m = shared_mesh("camel_b.obj");
+    check_convex_combination_start(vec![("camel_b", arappp_core::generate::compact(&m.positions, &m.faces))]);
+}
+
+fn check_convex_combination_start(meshes: Vec<(&str, arappp_core::generate::Generated)>) {
     use arappp_core::InitialMap;
-    let mut meshes = vec![("notched disk", notched_disk(12, 5)), ("bump", bump(20_000, 0.2, 0.3))];
-    if let Some(m) = shared_mesh("camel_b.obj") {
-        meshes.push(("camel_b", arappp_core::generate::compact(&m.positions, &m.faces)));
-    }
     for (name, m) in meshes {
         let opts = Options::default().with_weights(Weights::ShapePreserving).with_initial_map(InitialMap::ShapePreservingSymmetric);
         let s = Solver::new(&m.positions, &m.faces, &opts).unwrap();

@@ -8,7 +8,9 @@ use arappp_core::cutgraph::{auto_cut, cut_graph};
 use arappp_core::io::{read_mesh, read_seams};
 use arappp_core::{arappp, unwrap, MeshError, Options, Topology, Unwrap};
 use std::f64::consts::PI;
-use std::path::PathBuf;
+
+mod support;
+use support::shared_path;
 
 // ---------------------------------------------------------------- meshes
 
@@ -155,16 +157,6 @@ fn moebius(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         f.push([a, d, b]);
     }
     (p, f)
-}
-
-fn shared_mesh(name: &str) -> Option<PathBuf> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes").join(name);
-    if path.exists() {
-        Some(path)
-    } else {
-        eprintln!("SKIP: {} not found (the shared meshes live in ../shared/meshes next to the repository)", path.display());
-        None
-    }
 }
 
 // ---------------------------------------------------------------- helpers
@@ -587,8 +579,9 @@ fn a_non_finite_vertex_costs_only_the_faces_around_it() {
 // ---------------------------------------------------------------- shared meshes
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn blob_closed_cut_by_its_seams_is_one_disk() {
-    let (Some(mesh), Some(sel)) = (shared_mesh("blob-closed.off"), shared_mesh("blob.selection.txt")) else { return };
+    let (mesh, sel) = (shared_path("blob-closed.off"), shared_path("blob.selection.txt"));
     let m = read_mesh(&mesh).unwrap();
     let seams = read_seams(&sel).unwrap();
     let cut = cut_along_seams(m.positions.len(), &m.faces, &seams).unwrap();
@@ -611,8 +604,9 @@ fn blob_closed_cut_by_its_seams_is_one_disk() {
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn triceratops_needs_auto_cut_and_then_is_overlap_free() {
-    let Some(mesh) = shared_mesh("triceratops.off") else { return };
+    let mesh = shared_path("triceratops.off");
     let m = read_mesh(&mesh).unwrap();
     let plain = unwrap(&m.positions, &m.faces, &[], &[], &Options::default()).unwrap();
     assert_eq!(plain.islands.len(), 1);

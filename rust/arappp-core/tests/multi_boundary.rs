@@ -2,10 +2,9 @@
 //! (approach 2), the LSCM-initialised approach 1, on generated meshes and on
 //! the shared test meshes (skipped with a message when ../shared is absent).
 
-use std::path::PathBuf;
+mod support;
 
 use arappp_core::holes::{arappp_lscm_init, arappp_multi_boundary, arappp_virtual_nodes, outer_boundary, HoleFilling};
-use arappp_core::io::read_mesh;
 use arappp_core::lscm::lscm;
 use arappp_core::metrics::{distortion_per_vertex, Metrics};
 use arappp_core::{arappp, DiskResult, Holes, Options, Topology};
@@ -212,23 +211,19 @@ fn multi_boundary_dispatch_leaves_disks_to_the_disk_solver() {
     assert_eq!(a.uv, b.uv);
 }
 
-fn shared_mesh(name: &str) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
-    let path: PathBuf = [env!("CARGO_MANIFEST_DIR"), "..", "..", "..", "shared", "meshes", name].iter().collect();
-    if !path.exists() {
-        eprintln!("SKIP {name}: {} not found (../shared/meshes is not checked out next to the repo)", path.display());
-        return None;
-    }
-    let mesh = read_mesh(&path).unwrap_or_else(|e| panic!("{e}"));
-    Some((mesh.positions, mesh.faces))
+fn shared_mesh(name: &str) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let m = support::shared_mesh(name);
+    (m.positions, m.faces)
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn approach_2_on_the_shared_multi_boundary_meshes() {
     // Plain Algorithm 1 folds on these near-closed, high-curvature surfaces
     // (docs/DESIGN.md, "Paper readings": plain iteration is not injective); it is reported, and the
     // assertion is on approach 2 with the no-flip option.
     for name in ["pig.off", "head.off", "holes.off", "lion.off"] {
-        let Some((pos, faces)) = shared_mesh(name) else { continue };
+        let (pos, faces) = shared_mesh(name);
         let loops = Topology::new(pos.len(), &faces).unwrap().boundary_loops.len();
         assert!(loops > 1, "{name} should have several boundary loops, has {loops}");
         for no_flip in [false, true] {
@@ -249,21 +244,23 @@ fn approach_2_on_the_shared_multi_boundary_meshes() {
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn approach_2_against_approach_1_on_pig() {
-    let Some((pos, faces)) = shared_mesh("pig.off") else { return };
+    // §4.5's claim, on the paper's Pig: the virtual nodes (approach 2) give lower distortion than starting
+    // from LSCM (approach 1), and both are far below LSCM alone; with no_flip approach 2 is flip-free too.
+    let (pos, faces) = shared_mesh("pig.off");
     let plain = arappp_virtual_nodes(&pos, &faces, &Options::default()).unwrap();
-    eprintln!("pig.off approach 2 (virtual nodes), plain:   {:?}", plain.metrics);
     let two = arappp_virtual_nodes(&pos, &faces, &Options::default().with_no_flip(true)).unwrap();
-    eprintln!("pig.off approach 2 (virtual nodes), no_flip: {:?}", two.metrics);
-    match arappp_lscm_init(&pos, &faces, &Options::default().with_holes(Holes::LscmInit)) {
-        Ok(one) => {
-            eprintln!("pig.off approach 1 (LSCM init):    {:?}", one.metrics);
-            assert_eq!(one.uv.len(), pos.len());
-            assert!(finite(&one.uv));
-        }
-        Err(e) => eprintln!("pig.off approach 1 (LSCM init):    not available: {e}"),
-    }
-    let l = lscm(&pos, &faces, None).unwrap();
-    eprintln!("pig.off LSCM alone:                {:?}", distortion_per_vertex(&pos, &faces, &l.uv).unwrap());
+    let one = arappp_lscm_init(&pos, &faces, &Options::default().with_holes(Holes::LscmInit)).unwrap();
+    let l = distortion_per_vertex(&pos, &faces, &lscm(&pos, &faces, None).unwrap().uv).unwrap();
+    eprintln!(
+        "pig.off approach 2 plain {:?}\n  approach 2 no_flip {:?}\n  approach 1 {:?}\n  LSCM {l:?}",
+        plain.metrics, two.metrics, one.metrics
+    );
+    assert!(finite(&one.uv) && one.uv.len() == pos.len());
     assert_eq!(two.metrics.flipped, 0, "approach 2 (no_flip) must not flip a face on pig.off");
+    for (what, m) in [("approach 2", &plain.metrics), ("approach 2 no_flip", &two.metrics)] {
+        assert!(m.area < one.metrics.area && m.angle < one.metrics.angle, "{what} {m:?} against approach 1 {:?}", one.metrics);
+    }
+    assert!(one.metrics.area < l.area && one.metrics.angle < l.angle, "approach 1 {:?} against LSCM {l:?}", one.metrics);
 }

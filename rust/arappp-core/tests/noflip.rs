@@ -9,6 +9,8 @@ use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 use std::f64::consts::PI;
 
+mod support;
+
 // ---------------------------------------------------------------- fixtures
 
 /// Disk of radius 1 in K rings (ring k has 6k vertices) lifted to the height
@@ -284,15 +286,9 @@ use arappp_core::holes::arappp_multi_boundary;
 use arappp_core::noflip::{no_flip, NoFlipOptions, L2_TARGET};
 use arappp_core::{Metrics, Options};
 
-fn shared_mesh(name: &str) -> Option<(Vec<[f64; 3]>, Vec<[u32; 3]>)> {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes");
-    match arappp_core::io::read_mesh(&dir.join(name)) {
-        Ok(m) => Some((m.positions, m.faces)),
-        Err(e) => {
-            eprintln!("skipping {name}: the shared meshes are not at {} ({e})", dir.display());
-            None
-        }
-    }
+fn shared_mesh(name: &str) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let m = support::shared_mesh(name);
+    (m.positions, m.faces)
 }
 
 /// The acceptance properties of a no-flip result against plain ARAP++.
@@ -322,25 +318,25 @@ fn check_disk(name: &str, pos: &[[f64; 3]], faces: &[[u32; 3]], l2_target: bool)
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn no_flip_on_shared_disk_meshes() {
     for name in
         ["nefertiti.off", "blob.off", "three_peaks.off", "mushroom.off", "camel_b.obj", "bump-domain.obj", "camelhead.off", "face.obj"]
     {
-        if let Some((pos, faces)) = shared_mesh(name) {
-            check_disk(name, &pos, &faces, true);
-        }
+        let (pos, faces) = shared_mesh(name);
+        check_disk(name, &pos, &faces, true);
     }
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn no_flip_on_shared_multi_boundary_meshes() {
     // Through the holes helper's virtual nodes (§4.5), which calls the strategy on the filled disk.
     for name in ["pig.off", "head.off", "holes.off", "lion.off"] {
-        if let Some((pos, faces)) = shared_mesh(name) {
-            let plain = arappp_multi_boundary(&pos, &faces, &Options::default()).unwrap();
-            let nf = arappp_multi_boundary(&pos, &faces, &Options::default().with_no_flip(true)).unwrap();
-            check_no_flip(name, &faces, &nf.uv, &plain.metrics, &nf.metrics, true);
-        }
+        let (pos, faces) = shared_mesh(name);
+        let plain = arappp_multi_boundary(&pos, &faces, &Options::default()).unwrap();
+        let nf = arappp_multi_boundary(&pos, &faces, &Options::default().with_no_flip(true)).unwrap();
+        check_no_flip(name, &faces, &nf.uv, &plain.metrics, &nf.metrics, true);
     }
 }
 

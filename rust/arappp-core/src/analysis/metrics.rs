@@ -289,10 +289,12 @@ pub struct FaceDistortion {
     pub uv_area: Vec<f64>,
     /// Mean |θ − φ| over the face's three corners, radians (π/3 when not finite).
     pub angle: Vec<f64>,
-    /// Sander et al.'s L²(T) of the UV-to-surface map, sqrt((σ1² + σ2²) / 2).
+    /// Sander et al.'s L²(T) of the UV-to-surface map, sqrt((σ1² + σ2²) / 2);
+    /// +∞ on a `degenerate` face.
     pub l2_stretch: Vec<f64>,
     /// Singular values σ1 ≥ σ2 of the UV-to-surface Jacobian (1/σ2 ≥ 1/σ1 are
-    /// those of surface to UV; σ1/σ2 is the face's anisotropy either way).
+    /// those of surface to UV; σ1/σ2 is the face's anisotropy either way);
+    /// [+∞, +∞] on a `degenerate` face, whose UV triangle has no inverse map.
     pub sigma: Vec<[f64; 2]>,
     /// Reversed and not degenerate, as [`Metrics::flipped`] counts.
     pub flipped: Vec<bool>,
@@ -328,11 +330,18 @@ pub fn face_distortion(positions: &[[f64; 3]], faces: &[[u32; 3]], corner_uv: &[
             let (ang, a2, l2sq) = face_terms(x, reference.angles[f], q);
             let (ss, st) = uv_to_surface_jacobian(x, q, a2);
             let degenerate = !a2.is_finite() || a2.abs() <= DEGENERATE_RELATIVE_AREA * mean_uv_area || mean_uv_area == 0.0;
-            // x was scaled by `scale`, a power of two, so dividing it out again is exact.
-            let sigma = singular_values(ss, st).map(|s| s / scale);
+            // A degenerate UV triangle has no UV-to-surface map: its stretch is unbounded, so σ and L² are +∞
+            // by definition. Computing them would give NaN for an area of exactly 0 and a huge finite value for a
+            // rounding residue, and which of the two a collinear face lands on depends on the machine.
+            let (sigma, l2) = if degenerate {
+                ([f64::INFINITY; 2], f64::INFINITY)
+            } else {
+                // x was scaled by `scale`, a power of two, so dividing it out again is exact.
+                (singular_values(ss, st).map(|s| s / scale), l2sq.sqrt() / scale)
+            };
             let angle = if ang.is_finite() { ang } else { std::f64::consts::PI } / 3.0;
             let area_3d = reference.areas[f] / (scale * scale);
-            (area_3d, a2, angle, l2sq.sqrt() / scale, sigma, !degenerate && a2 < 0.0, degenerate)
+            (area_3d, a2, angle, l2, sigma, !degenerate && a2 < 0.0, degenerate)
         })
         .collect();
     let mut out = FaceDistortion::default();
@@ -346,4 +355,27 @@ pub fn face_distortion(positions: &[[f64; 3]], faces: &[[u32; 3]], corner_uv: &[
         out.degenerate.push(degenerate);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A collinear UV triangle gets σ = [+∞, +∞] and L² = +∞ whether its signed
+    /// area comes out as exactly 0 or as a rounding residue, on any machine.
+    #[test]
+    fn a_degenerate_face_has_defined_singular_values() {
+        let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]];
+        let faces = [[0, 1, 2], [1, 3, 2], [0, 1, 3]];
+        let good = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        let square = [[1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        // Exactly collinear (area 0), then collinear up to a rounding residue of 0.1 + 0.2 ≠ 0.3.
+        for third in [[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]], [[0.0, 0.0], [0.1, 0.2], [0.1 + 0.2, 0.6]]] {
+            let d = face_distortion(&positions, &faces, &[good, square, third]).unwrap();
+            assert!(d.degenerate[2] && !d.flipped[2], "{d:?}");
+            assert_eq!(d.sigma[2], [f64::INFINITY; 2]);
+            assert_eq!(d.l2_stretch[2], f64::INFINITY);
+            assert!(d.sigma[..2].iter().all(|s| s[0].is_finite() && s[0] >= s[1] && s[1] > 0.0));
+        }
+    }
 }

@@ -1,0 +1,82 @@
+"""`make compare` and `make bench` in their quick forms, so a merge that breaks either target fails here.
+
+Each runs as its own command (a fresh bpy process, as the Makefile runs it) on small generated meshes
+only, so it needs no ../shared and takes well under a minute; the quick form goes down the same code
+paths as the full one (the automatic cut of a closed mesh, several charts handed to the one-disk
+baselines, the paper's tables, the Auto Seams rows, the real-mesh table against Blender's unwraps).
+"""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+
+from blender_helpers import PYTHON, REPO, isolated_env
+
+sys.path.insert(0, str(REPO / "blender_scripts"))
+import unwrap_methods as um  # noqa: E402
+
+
+def run_script(name, out, tmp_path, timeout=300):
+    proc = subprocess.run([PYTHON, str(REPO / "blender_scripts" / name), "--quick", "--out", str(out)],
+                          env=isolated_env(tmp_path), capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, (proc.stdout + proc.stderr)[-6000:]
+    return proc.stdout
+
+
+def test_quick_compare_runs_every_table(tmp_path):
+    out = tmp_path / "compare"
+    run_script("compare.py", out, tmp_path)
+    data = json.loads((out / "results.json").read_text())
+    assert data["quick"] and {m["mesh"] for m in data["meshes"]} == {"gen_bumps", "gen_peak", "gen_holes", "gen_torus"}
+    for m in data["meshes"]:
+        rows = {r["method"]: r for r in m["rows"]}
+        for method in ("ARAP++ (operator)", "ARAP++ (arappp.unwrap)", "ARAP (Liu 2008)", "LSCM", "xatlas"):
+            assert "error" not in rows[method], (m["mesh"], rows[method])
+        assert rows["ARAP++ (arappp.unwrap)"]["flipped"] == 0, m["mesh"]
+    # The closed torus was opened by the automatic cut, and Table 2's baseline ran on that cut.
+    assert set(data["paper_table2"]) == {"gen_torus", "gen_bumps"}
+    for k in ("1", "2", "3"):
+        assert np.isfinite(data["paper_table2"]["gen_torus"]["ARAP"][k]["area"])
+    assert data["paper_table1"] and data["auto_seams"][0]["mesh"] == "gen_torus"
+    assert all("error" not in r for r in data["auto_seams"][0]["rows"]), data["auto_seams"][0]["rows"]
+    report = (out / "report.md").read_text()
+    assert "Table 2" in report and "gen_torus" in report
+    assert (out / "tradeoff.png").stat().st_size > 0
+
+
+def test_quick_bench_runs_both_tables(tmp_path):
+    out = tmp_path / "bench"
+    run_script("bench.py", out, tmp_path)
+    cells = json.loads((out / "bench.json").read_text())
+    assert {c["method"] for c in cells} == {"ARAP++ operator", "ARAP++ arappp.unwrap", "Blender ANGLE_BASED",
+                                            "Blender CONFORMAL", "Blender MINIMUM_STRETCH", "xatlas"}
+    assert all("seconds" in c and c["seconds"] > 0 for c in cells), cells
+    real = json.loads((out / "bench_real.json").read_text())
+    assert [r["mesh"] for r in real] == ["gen/holes", "gen/torus"]
+    for r in real:
+        assert "error" not in r, r
+        assert r["arappp"]["flipped"] == 0 and r["arappp"]["failed"] == 0, r
+        assert r["cut"] == ("auto_cut" if r["mesh"] == "gen/torus" else "-")
+    text = (out / "bench.md").read_text()
+    assert "## Seconds" in text and "gen/torus" in text
+
+
+def test_the_baselines_solve_each_piece_of_a_cut_on_its_own():
+    """A seam loop round the middle of a strip cuts it in two: ARAP takes one disk, so each half is solved
+    alone, and each half comes back isometric (the strip is flat)."""
+    import arappp
+    n = 8
+    x, y = np.meshgrid(np.arange(n + 1, dtype=float), np.arange(3, dtype=float))
+    V = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    a = (np.arange(2)[:, None] * (n + 1) + np.arange(n)[None, :]).ravel()
+    F = np.concatenate([np.column_stack([a, a + 1, a + n + 2]), np.column_stack([a, a + n + 2, a + n + 1])])
+    seams = np.array([[4 + r * (n + 1), 4 + (r + 1) * (n + 1)] for r in range(2)])
+    cut = arappp.cut_along_seams(F, seams, vertex_count=len(V))
+    comp = um.face_components(cut.faces, len(cut.original_vertex))
+    assert comp.max() == 1 and comp[0] == 0
+    r, uv, _, _ = um.run_baseline(arappp.arap, V, F, seams)
+    assert uv.shape == (len(F), 3, 2) and np.isfinite(uv).all()
+    m = arappp.distortion(V, F, uv)
+    assert m["area"] < 1e-6 and m["flipped"] == 0
