@@ -28,7 +28,7 @@ sys.path.insert(0, str(HERE.parent / "tests"))
 
 import mesh_sets as ms  # noqa: E402
 import unwrap_methods as um  # noqa: E402
-import conftest as ct  # noqa: E402
+import meshes as ct  # noqa: E402
 
 OPERATOR_MESHES = ("gen_bumps", "gen_holes", "gen_grid_hole", "gen_sphere", "shared/blob-closed", "shared/lion", "real/spot",
                    "gen_torus auto_seams", "real/spot auto_seams")

@@ -18,8 +18,13 @@
 
 #![allow(dead_code)]
 
-use arappp_core::noflip::signed_area_min;
-use arappp_core::{Fitting, GlobalSystem, Holes, InitialMap, MeshError, Options, Weights};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::injectivity::step::signed_area_min;
+use arappp_core::local::fitting::Fitting;
+use arappp_core::local::weights::Weights;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::strategies::holes::Holes;
+use arappp_core::{MeshError, Options};
 use std::f64::consts::PI;
 
 /// One hostile input.
@@ -671,7 +676,7 @@ pub fn check_unwrap(c: &Case) {
 
 /// `arappp_with_pins` on the mesh as it is (no seams): per-vertex UVs.
 pub fn check_disk(c: &Case) {
-    let out = match arappp_core::solver::arappp_with_pins(&c.positions, &c.faces, &c.pins, &c.options) {
+    let out = match arappp_core::strategies::dispatch::arappp_with_pins(&c.positions, &c.faces, &c.pins, &c.options) {
         Err(e) => return typed(&e),
         Ok(r) => r,
     };
@@ -694,7 +699,7 @@ pub fn check_lscm(c: &Case) {
     // Pins of LSCM: the first two of the case's pins, when it has two.
     let pins = (c.pins.len() >= 2).then(|| [c.pins[0], c.pins[1]]);
     for pins in [None, pins] {
-        match arappp_core::lscm::lscm(&c.positions, &c.faces, pins) {
+        match arappp_core::methods::lscm::lscm(&c.positions, &c.faces, pins) {
             Err(e) => typed(&e),
             Ok(r) => {
                 assert_eq!(r.uv.len(), c.positions.len());
@@ -706,7 +711,7 @@ pub fn check_lscm(c: &Case) {
 }
 
 pub fn check_arap(c: &Case) {
-    match arappp_core::arap::arap(&c.positions, &c.faces, &c.options) {
+    match arappp_core::methods::arap::arap(&c.positions, &c.faces, &c.options) {
         Err(e) => typed(&e),
         Ok(r) => {
             assert_eq!(r.uv.len(), c.positions.len());

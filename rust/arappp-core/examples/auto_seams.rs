@@ -1,7 +1,11 @@
 //! Auto Seams on meshes from the command line: charts, seam length and the
 //! §3.2 metrics per mesh, with the product's options.
 //! `cargo run --release -p arappp-core --example auto_seams -- MESH... [--l2 1.1] [--area 0.05|none] [--merge 16] [--phases]`
-use arappp_core::{io, unwrap_charts, ChartBound, GlobalSystem, InitialMap, Options};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::mesh::io;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::pipeline::charts::{unwrap_charts, ChartBound};
+use arappp_core::Options;
 use std::path::Path;
 use std::time::Instant;
 
@@ -70,7 +74,11 @@ fn main() {
             .faces
             .iter()
             .map(|f| {
-                arappp_core::geometry::area_3d(mesh.positions[f[0] as usize], mesh.positions[f[1] as usize], mesh.positions[f[2] as usize])
+                arappp_core::mesh::geometry::area_3d(
+                    mesh.positions[f[0] as usize],
+                    mesh.positions[f[1] as usize],
+                    mesh.positions[f[2] as usize],
+                )
             })
             .sum();
         let Some(m) = charts.unwrap.metrics else {

@@ -7,7 +7,10 @@
 //! timed, with the distortion each reaches, so the default can be justified,
 //! and the paper's Floater start against the Auto (LSCM when better) start.
 
-use arappp_core::{generate, io, GlobalSystem, InitialMap, Options, Solver};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::mesh::{generate, io};
+use arappp_core::methods::init::InitialMap;
+use arappp_core::{Options, Solver};
 use std::path::Path;
 use std::time::Instant;
 

@@ -3,7 +3,10 @@
 //! peak and the heap at each sample that sets a new peak (with its time), so
 //! a peak can be matched to the phases' timings. Prints, asserts nothing.
 //! `cargo run --release -p arappp-core --example memory [-- FACES]`
-use arappp_core::{generate, unwrap, GlobalSystem, InitialMap, Options};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::mesh::generate;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::{unwrap, Options};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;

@@ -3,11 +3,12 @@
 //!
 //! cargo run --release -p arappp-core --example noflip_table [-- --verbose] [mesh names...]
 
-use arappp_core::generate;
-use arappp_core::holes::arappp_multi_boundary;
-use arappp_core::io::read_mesh;
-use arappp_core::noflip::{no_flip, NoFlipOptions, Stage};
-use arappp_core::{Options, Topology};
+use arappp_core::mesh::generate;
+use arappp_core::mesh::io::read_mesh;
+use arappp_core::mesh::topology::Topology;
+use arappp_core::strategies::holes::arappp_multi_boundary;
+use arappp_core::strategies::noflip::{no_flip, NoFlipOptions, Stage};
+use arappp_core::Options;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -106,7 +107,12 @@ fn main() {
                     faces,
                     &[],
                     &options,
-                    &NoFlipOptions { explore: true, thetas: arappp_core::noflip::THETAS.to_vec(), guarded: true, ..Default::default() },
+                    &NoFlipOptions {
+                        explore: true,
+                        thetas: arappp_core::strategies::noflip::THETAS.to_vec(),
+                        guarded: true,
+                        ..Default::default()
+                    },
                 ),
             ));
         }
@@ -119,7 +125,7 @@ fn main() {
     for (name, n) in explored {
         let Ok(n) = n else { continue };
         let cell = |pick: &dyn Fn(Stage) -> bool| -> String {
-            let mut best: Option<&arappp_core::noflip::Candidate> = None;
+            let mut best: Option<&arappp_core::strategies::noflip::Candidate> = None;
             for c in n.candidates.iter().filter(|c| pick(c.stage)) {
                 if best
                     .map(|b| {

@@ -1,7 +1,10 @@
 //! One run with the product's options (Auto system and start, no-flip, the
 //! Python defaults) on a generated bump, for profilers; prints seconds only.
 //! `cargo run --release --example one_run -- FACES [solver|unwrap]`
-use arappp_core::{generate, unwrap, GlobalSystem, InitialMap, Options, Solver};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::mesh::generate;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::{unwrap, Options, Solver};
 use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -1,10 +1,12 @@
 //! Seconds of each precompute step of the solver on one generated bump, one
 //! step at a time (no overlap): where the set-up time goes. Prints, asserts nothing.
 //! `cargo run --release --example phases [-- FACES]`
-use arappp_core::factor::Factorization;
-use arappp_core::flatten::{local_flattening, RingGeometry};
-use arappp_core::geometry::{angle_defects, corner_angles, corner_lengths, mollify};
-use arappp_core::{generate, Topology, Weights};
+use arappp_core::global::factor::Factorization;
+use arappp_core::local::flatten::{local_flattening, RingGeometry};
+use arappp_core::local::weights::Weights;
+use arappp_core::mesh::generate;
+use arappp_core::mesh::geometry::{angle_defects, corner_angles, corner_lengths, mollify};
+use arappp_core::mesh::topology::Topology;
 use faer::sparse::Triplet;
 use std::time::Instant;
 
@@ -27,9 +29,9 @@ fn main() {
     lap("ring geometry");
     let flat = local_flattening(&topo, &geom);
     lap("flattening");
-    let w = arappp_core::weights::ring_weights(Weights::MeanValue, &topo, &geom, &flat);
+    let w = arappp_core::local::weights::ring_weights(Weights::MeanValue, &topo, &geom, &flat);
     lap("mean-value weights");
-    let _sp = arappp_core::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat);
+    let _sp = arappp_core::local::weights::ring_weights(Weights::ShapePreserving, &topo, &geom, &flat);
     lap("shape-preserving weights");
     let _d = angle_defects(topo.vertex_count, faces, &angles, &topo.is_boundary);
     lap("angle defects");
@@ -65,7 +67,7 @@ fn main() {
         inv[v] = k;
     }
     lap("nested dissection order");
-    let a = arappp_core::factor::sparse_matrix(nv - 1, &sym).unwrap();
+    let a = arappp_core::global::factor::sparse_matrix(nv - 1, &sym).unwrap();
     use faer::sparse::linalg::cholesky::*;
     let perm = faer::perm::PermRef::new_checked(&fwd, &inv, nv - 1);
     for (name, ord) in [("AMD", SymmetricOrdering::Amd), ("ND", SymmetricOrdering::Custom(perm))] {
@@ -89,7 +91,7 @@ fn main() {
         println!("  cholesky {name}: symbolic {ts:.4} s numeric {:.4} s nnz(L) {}", t1.elapsed().as_secs_f64(), sym_c.len_val());
     }
     lap("(cholesky orderings)");
-    let _l = arappp_core::lscm(pos, faces, None).unwrap();
+    let _l = arappp_core::methods::lscm::lscm(pos, faces, None).unwrap();
     lap("LSCM");
 }
 

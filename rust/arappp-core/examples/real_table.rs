@@ -5,8 +5,10 @@
 //! Blender's unwraps.
 //!
 //! cargo run --release -p arappp-core --example real_table [-- mesh-name-prefixes...]
-use arappp_core::io::read_mesh;
-use arappp_core::{unwrap, GlobalSystem, InitialMap, Options};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::mesh::io::read_mesh;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::{unwrap, Options};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -51,7 +53,7 @@ fn main() {
             Ok(u) => {
                 let tm = u.timings;
                 // No island worked: no figures (zeros would read as a perfect map).
-                let mm = u.metrics.unwrap_or(arappp_core::Metrics {
+                let mm = u.metrics.unwrap_or(arappp_core::analysis::metrics::Metrics {
                     angle: f64::NAN,
                     area: f64::NAN,
                     l2_stretch: f64::NAN,

@@ -4,9 +4,11 @@
 //! `cargo run --release --example survey` (all shared meshes)
 //! `cargo run --release --example survey -- cuts [triceratops.off]`
 
-use arappp_core::cutgraph::{auto_cut_with, CutParams};
-use arappp_core::io::{read_mesh, read_seams};
-use arappp_core::{arappp, distortion_per_vertex, unwrap, Options, Topology};
+use arappp_core::analysis::metrics::distortion_per_vertex;
+use arappp_core::mesh::cutgraph::{auto_cut_with, CutParams};
+use arappp_core::mesh::io::{read_mesh, read_seams};
+use arappp_core::mesh::topology::Topology;
+use arappp_core::{arappp, unwrap, Options};
 use std::path::PathBuf;
 
 fn shared_mesh(name: &str) -> Option<PathBuf> {

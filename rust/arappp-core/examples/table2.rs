@@ -14,12 +14,15 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use arappp_core::arap::{arap, arap_initial_map, Arap};
-use arappp_core::holes::{arappp_lscm_init, arappp_virtual_nodes};
-use arappp_core::io::read_mesh;
-use arappp_core::lscm::lscm;
-use arappp_core::metrics::distortion_per_vertex;
-use arappp_core::{arappp, Holes, Metrics, Options, Solver, Topology};
+use arappp_core::analysis::metrics::distortion_per_vertex;
+use arappp_core::analysis::metrics::Metrics;
+use arappp_core::mesh::io::read_mesh;
+use arappp_core::mesh::topology::Topology;
+use arappp_core::methods::arap::{arap, arap_initial_map, Arap};
+use arappp_core::methods::lscm::lscm;
+use arappp_core::strategies::holes::Holes;
+use arappp_core::strategies::holes::{arappp_lscm_init, arappp_virtual_nodes};
+use arappp_core::{arappp, Options, Solver};
 
 fn main() {
     let dir: PathBuf = std::env::args()

@@ -4,7 +4,12 @@
 //! with `v`, `vt` and `f v/vt` (faces in input order) and prints the
 //! distortion per iteration. A bad input exits non-zero with the core's error.
 
-use arappp_core::{io, Fitting, GlobalSystem, InitialMap, Options, Weights};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::local::fitting::Fitting;
+use arappp_core::local::weights::Weights;
+use arappp_core::mesh::io;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::Options;
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -61,11 +66,11 @@ fn run() -> Result<(), String> {
     }
     let mesh = match input.as_str() {
         "@bump" => {
-            let g = arappp_core::generate::bump(20_000, 0.3, 0.25);
+            let g = arappp_core::mesh::generate::bump(20_000, 0.3, 0.25);
             io::MeshData { positions: g.positions, faces: g.faces, corner_uv: None }
         }
         "@disk" => {
-            let g = arappp_core::generate::notched_disk(40, 1);
+            let g = arappp_core::mesh::generate::notched_disk(40, 1);
             io::MeshData { positions: g.positions, faces: g.faces, corner_uv: None }
         }
         path => io::read_mesh(Path::new(path))?,

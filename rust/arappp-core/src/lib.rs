@@ -8,6 +8,8 @@
 //!
 //! Pure Rust, no Python: the `arappp-py` crate binds it.
 //!
+//! The front door, at the crate root (every other item lives where its layer says, `mesh::topology::Topology`):
+//!
 //! * [`arappp`] — one shot on a disk-topology mesh, per-vertex UVs.
 //! * [`Solver`] — the same, split into precompute (factorization kept) and solve.
 //! * [`unwrap`] — what a real mesh needs: seams, islands, pins; per-corner UVs.
@@ -53,34 +55,13 @@ pub mod methods;
 pub mod pipeline;
 pub mod strategies;
 
-// The modules under their earlier, flat paths, for callers that name them so.
-pub use analysis::{metrics, overlap};
-pub use global::factor;
-pub use injectivity::polish;
-pub use local::{fitting, flatten, weights};
-pub use mesh::{cut, cut_islands, cutgraph, face_islands, generate, geometry, io, topology};
-pub use methods::{arap, init, lscm};
-/// [`methods::solver`], with the one-shot [`arappp`] that was defined there.
-pub mod solver {
-    pub use crate::methods::solver::*;
-    pub use crate::strategies::dispatch::{arappp, arappp_with_pins};
-}
-pub use pipeline::{charts, options, unwrap};
-pub use strategies::{holes, noflip, pinstart};
-
-pub use arap::{arap, Arap};
-pub use charts::{unwrap_charts, ChartBound, Charts, DEFAULT_AREA_BOUND, DEFAULT_L2_BOUND};
+// The front door: the one-shot and kept-factorization ARAP++ of a disk, the unwrap of a mesh as Blender has
+// it, the metrics and the overlap test of any UV map, their options and their error. Every other item has
+// one path, its layer's: `mesh::topology::Topology`, `strategies::noflip::no_flip`, `pipeline::charts::…`.
+pub use analysis::metrics::distortion;
+pub use analysis::overlap::overlaps;
 pub use error::MeshError;
-pub use holes::{arappp_multi_boundary, HoleFilling};
-pub use lscm::{lscm, Lscm, LscmResult};
-pub use methods::run::{DiskResult, IterationRecord, Timings};
-pub use metrics::{distortion, distortion_per_vertex, Metrics};
-pub use options::{Fitting, GlobalSystem, Holes, InitialMap, Options, Weights};
-pub use overlap::{overlaps, uv_islands, IslandOverlap, Overlaps, UvIslands};
-pub use pipeline::front_door::{unwrap, unwrap_grouped};
-pub use solver::Solver;
-pub use solver::SolverOptions;
-pub use strategies::dispatch::{arappp, arappp_with_pins};
-pub use strategies::StrategyOptions;
-pub use topology::Topology;
-pub use unwrap::{IslandReport, Pin, Unwrap};
+pub use methods::solver::Solver;
+pub use pipeline::front_door::unwrap;
+pub use pipeline::options::Options;
+pub use strategies::dispatch::arappp;

@@ -1,11 +1,14 @@
 //! Auto Seams in the core (`unwrap_charts`): on generated closed surfaces every chart meets its bound, is
 //! flip-free, unmirrored and overlap-free, the seams it reports are mesh edges, and the result does not
 //! depend on thread scheduling.
-use arappp_core::{distortion, overlaps, unwrap_charts, ChartBound, GlobalSystem, InitialMap, Options};
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::pipeline::charts::{unwrap_charts, ChartBound};
+use arappp_core::{distortion, overlaps, Options};
 
 /// A closed genus-1 torus, tube 0.35 around a circle of radius 1.
 fn torus(n_major: usize, n_minor: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let t = arappp_core::generate::torus(n_major, n_minor, 1.0, 0.35);
+    let t = arappp_core::mesh::generate::torus(n_major, n_minor, 1.0, 0.35);
     (t.positions, t.faces)
 }
 
@@ -139,11 +142,11 @@ fn an_auto_cut_disk_that_would_overlap_has_its_cut_extended() {
 /// it polishes on (and the stretch optimum overlaps all the same).
 #[test]
 fn the_flip_free_strategy_stops_polishing_a_map_that_will_be_discarded() {
-    use arappp_core::noflip::{no_flip, NoFlipOptions, Stage};
-    use arappp_core::topology::Topology;
+    use arappp_core::mesh::topology::Topology;
+    use arappp_core::strategies::noflip::{no_flip, NoFlipOptions, Stage};
     let (positions, faces) = four_legs(40);
     let topology = Topology::new(positions.len(), &faces).unwrap();
-    let (cut, _) = arappp_core::cutgraph::auto_cut(&positions, &faces, &topology).unwrap();
+    let (cut, _) = arappp_core::mesh::cutgraph::auto_cut(&positions, &faces, &topology).unwrap();
     let cut_positions: Vec<[f64; 3]> = cut.original_vertex.iter().map(|&v| positions[v as usize]).collect();
     let solver = product_options().strategy.solver;
     let run = |stop_on_overlap| {
@@ -153,8 +156,9 @@ fn the_flip_free_strategy_stops_polishing_a_map_that_will_be_discarded() {
         let corner_uv: Vec<[[f64; 2]; 3]> = cut.faces.iter().map(|f| f.map(|v| uv[v as usize])).collect();
         !overlaps(&cut.faces, &corner_uv).unwrap().overlapping.is_empty()
     };
-    let stretched =
-        |r: &arappp_core::noflip::NoFlip| r.candidates.iter().any(|c| matches!(c.stage, Stage::StretchPolish | Stage::BlendPolish(_)));
+    let stretched = |r: &arappp_core::strategies::noflip::NoFlip| {
+        r.candidates.iter().any(|c| matches!(c.stage, Stage::StretchPolish | Stage::BlendPolish(_)))
+    };
     let (full, stopped) = (run(false), run(true));
     assert!(full.polish.is_some() && stretched(&full), "the disk should fold and be polished to the stretch optimum");
     assert!(lands_on_itself(&full.result.uv), "the stretch optimum of this disk overlaps");
@@ -169,12 +173,12 @@ fn the_flip_free_strategy_stops_polishing_a_map_that_will_be_discarded() {
 /// beside a flat one; a pinned island and one the core cuts are left uncounted.
 #[test]
 fn an_islands_own_crossing_count_is_the_whole_maps() {
-    use arappp_core::topology::Topology;
+    use arappp_core::mesh::topology::Topology;
     let (mut positions, mut faces) = four_legs(40);
     let topology = Topology::new(positions.len(), &faces).unwrap();
-    let (_, graph) = arappp_core::cutgraph::auto_cut(&positions, &faces, &topology).unwrap();
+    let (_, graph) = arappp_core::mesh::cutgraph::auto_cut(&positions, &faces, &topology).unwrap();
     let seams = graph.edges.clone();
-    let flat = arappp_core::generate::grid(12, 0.0, 1, |_, _| 0.0);
+    let flat = arappp_core::mesh::generate::grid(12, 0.0, 1, |_, _| 0.0);
     let offset = positions.len() as u32;
     positions.extend(flat.positions.iter().map(|p| [p[0] + 10.0, p[1], p[2]]));
     faces.extend(flat.faces.iter().map(|f| f.map(|v| v + offset)));
@@ -191,7 +195,7 @@ fn an_islands_own_crossing_count_is_the_whole_maps() {
     assert!(crossed > 0, "the four-legged body's map should land on itself");
 
     let pinned = arappp_core::unwrap(&positions, &faces, &seams, &[(offset, [0.0, 0.0])], &product_options()).unwrap();
-    let of = |u: &arappp_core::Unwrap, face: u32| u.islands.iter().find(|i| i.faces.contains(&face)).unwrap().overlaps;
+    let of = |u: &arappp_core::pipeline::unwrap::Unwrap, face: u32| u.islands.iter().find(|i| i.faces.contains(&face)).unwrap().overlaps;
     assert_eq!(of(&pinned, faces.len() as u32 - 1), None, "a pinned island is counted on the final map");
     assert!(of(&pinned, 0).is_some());
     let cut = arappp_core::unwrap(&positions, &faces, &[], &[], &product_options().with_auto_cut(true)).unwrap();

@@ -1,8 +1,11 @@
 //! ARAP++ on disk-topology meshes (Algorithm 1), each test a real property.
 
-use arappp_core::fitting::{authalic_delta, authalic_energy, fitting_matrix, singular_values};
-use arappp_core::generate::{cylinder_patch, grid, notched_disk, unit_noise};
-use arappp_core::{arappp, distortion, distortion_per_vertex, Fitting, MeshError, Options, Solver, Weights};
+use arappp_core::analysis::metrics::distortion_per_vertex;
+use arappp_core::local::fitting::Fitting;
+use arappp_core::local::fitting::{authalic_delta, authalic_energy, fitting_matrix, singular_values};
+use arappp_core::local::weights::Weights;
+use arappp_core::mesh::generate::{cylinder_patch, grid, notched_disk, unit_noise};
+use arappp_core::{arappp, distortion, MeshError, Options, Solver};
 
 mod support;
 use support::shared_mesh;
@@ -306,7 +309,7 @@ fn report_flips_on_sliver_and_high_curvature_meshes() {
 
 #[test]
 fn auto_initial_map_starts_near_developable_patches_at_their_solution_and_stays_flip_free() {
-    use arappp_core::InitialMap;
+    use arappp_core::methods::init::InitialMap;
     let m = notched_disk(12, 3);
     let paper = arappp(&m.positions, &m.faces, &Options::default()).unwrap();
     let auto = arappp(&m.positions, &m.faces, &Options::default().with_initial_map(InitialMap::Auto)).unwrap();
@@ -322,7 +325,7 @@ fn auto_initial_map_starts_near_developable_patches_at_their_solution_and_stays_
 #[test]
 #[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn auto_initial_map_is_flip_free_on_the_shared_disks() {
-    use arappp_core::InitialMap;
+    use arappp_core::methods::init::InitialMap;
     // Whatever it picks, the start is flip-free (LSCM folds three_peaks, so Auto keeps Floater's map there).
     for name in ["three_peaks.off", "nefertiti.off", "mushroom.off"] {
         let mesh = shared_mesh(name);
@@ -351,7 +354,7 @@ fn check_finite_no_flip_history(name: &str, pos: &[[f64; 3]], faces: &[[u32; 3]]
 
 #[test]
 fn no_flip_history_reports_a_finite_energy_for_every_record() {
-    let cap = arappp_core::generate::sphere_cap(24, 2.6);
+    let cap = arappp_core::mesh::generate::sphere_cap(24, 2.6);
     check_finite_no_flip_history("sphere cap", &cap.positions, &cap.faces);
 }
 
@@ -367,18 +370,21 @@ fn no_flip_history_reports_a_finite_energy_for_every_record_on_mushroom() {
 /// mean of its ring — and so still flip-free, on planar and curved islands.
 #[test]
 fn symmetrised_shape_preserving_start_is_a_flip_free_convex_combination_map() {
-    check_convex_combination_start(vec![("notched disk", notched_disk(12, 5)), ("bump", arappp_core::generate::bump(20_000, 0.2, 0.3))]);
+    check_convex_combination_start(vec![
+        ("notched disk", notched_disk(12, 5)),
+        ("bump", arappp_core::mesh::generate::bump(20_000, 0.2, 0.3)),
+    ]);
 }
 
 #[test]
 #[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn symmetrised_shape_preserving_start_is_a_flip_free_convex_combination_map_on_camel_b() {
     let m = shared_mesh("camel_b.obj");
-    check_convex_combination_start(vec![("camel_b", arappp_core::generate::compact(&m.positions, &m.faces))]);
+    check_convex_combination_start(vec![("camel_b", arappp_core::mesh::generate::compact(&m.positions, &m.faces))]);
 }
 
-fn check_convex_combination_start(meshes: Vec<(&str, arappp_core::generate::Generated)>) {
-    use arappp_core::InitialMap;
+fn check_convex_combination_start(meshes: Vec<(&str, arappp_core::mesh::generate::Generated)>) {
+    use arappp_core::methods::init::InitialMap;
     for (name, m) in meshes {
         let opts = Options::default().with_weights(Weights::ShapePreserving).with_initial_map(InitialMap::ShapePreservingSymmetric);
         let s = Solver::new(&m.positions, &m.faces, &opts).unwrap();
@@ -411,12 +417,12 @@ fn check_convex_combination_start(meshes: Vec<(&str, arappp_core::generate::Gene
 /// LARGE_ISLAND_FACES and the symmetric system above.
 #[test]
 fn auto_global_system_is_eq6_on_small_islands_and_symmetric_on_large_ones() {
-    use arappp_core::options::LARGE_ISLAND_FACES;
-    use arappp_core::GlobalSystem;
+    use arappp_core::global::system::GlobalSystem;
+    use arappp_core::global::system::LARGE_ISLAND_FACES;
     assert_eq!(GlobalSystem::Auto.resolve(LARGE_ISLAND_FACES), GlobalSystem::Eq6);
     assert_eq!(GlobalSystem::Auto.resolve(LARGE_ISLAND_FACES + 1), GlobalSystem::Symmetric);
     assert_eq!(GlobalSystem::Eq6.resolve(10 * LARGE_ISLAND_FACES), GlobalSystem::Eq6);
-    let m = arappp_core::generate::bump(5_000, 0.3, 0.25);
+    let m = arappp_core::mesh::generate::bump(5_000, 0.3, 0.25);
     let run = |g| arappp(&m.positions, &m.faces, &Options::default().with_global_system(g)).unwrap();
     let (auto, eq6, sym) = (run(GlobalSystem::Auto), run(GlobalSystem::Eq6), run(GlobalSystem::Symmetric));
     assert_eq!(auto.uv, eq6.uv, "Auto must be Eq. (6) on a 5k-face island");

@@ -2,11 +2,13 @@
 //! cutgraph.rs and unwrap.rs. Generated meshes cover everything; the shared
 //! meshes (../shared/meshes) add real ones and are skipped when absent.
 
-use arappp_core::cut::cut_along_seams;
-use arappp_core::cut_islands::cut_islands;
-use arappp_core::cutgraph::{auto_cut, cut_graph};
-use arappp_core::io::{read_mesh, read_seams};
-use arappp_core::{arappp, unwrap, MeshError, Options, Topology, Unwrap};
+use arappp_core::mesh::cut::cut_along_seams;
+use arappp_core::mesh::cut_islands::cut_islands;
+use arappp_core::mesh::cutgraph::{auto_cut, cut_graph};
+use arappp_core::mesh::io::{read_mesh, read_seams};
+use arappp_core::mesh::topology::Topology;
+use arappp_core::pipeline::unwrap::Unwrap;
+use arappp_core::{arappp, unwrap, MeshError, Options};
 use std::f64::consts::PI;
 
 mod support;
@@ -56,7 +58,7 @@ fn cylinder(n: usize, m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
 
 /// A torus (genus 1), tube 0.7 around a circle of radius 2.
 fn torus(n: usize, m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let t = arappp_core::generate::torus(n, m, 2.0, 0.7);
+    let t = arappp_core::mesh::generate::torus(n, m, 2.0, 0.7);
     (t.positions, t.faces)
 }
 
@@ -133,7 +135,7 @@ fn holed_plate(holes: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         f.push([y, xb, yb]);
     }
     // Drop unused vertices (hole interiors have none, but keep it general).
-    arappp_core::generate::compact_points(&p, &f)
+    arappp_core::mesh::generate::compact_points(&p, &f)
 }
 
 /// A Möbius strip: n quads around, the band glued back with a half twist.
@@ -423,7 +425,7 @@ fn the_whole_maps_metrics_are_those_of_its_uvs_bit_for_bit() {
     // figures `unwrap` reports for the whole map are exactly the §3.2 metrics of the UVs it returns.
     let (p, f) = grid(12, 10);
     let slit: Vec<[u32; 2]> = (0..4).map(|i| [(5 * 13 + i) as u32, (5 * 13 + i + 1) as u32]).collect();
-    let torus = arappp_core::generate::torus(24, 12, 1.0, 0.35);
+    let torus = arappp_core::mesh::generate::torus(24, 12, 1.0, 0.35);
     let (c, cf) = cylinder(12, 6);
     let mut two = f.clone();
     let offset = p.len() as u32;
@@ -433,7 +435,7 @@ fn the_whole_maps_metrics_are_those_of_its_uvs_bit_for_bit() {
     let two_seams: Vec<[u32; 2]> = vec![[offset, offset + 12]];
     // Two boundaries (§4.5), a tall bump whose plain map folds (the flip-free polish), pins.
     let (hp, hf) = cylinder(16, 5);
-    let tall = arappp_core::generate::bump(3000, 4.0, 0.2);
+    let tall = arappp_core::mesh::generate::bump(3000, 4.0, 0.2);
     let pins = [(0u32, [0.0, 0.0]), (12u32, [1.0, 0.0])];
     for no_flip in [false, true] {
         let options = Options::default().with_no_flip(no_flip);
@@ -568,7 +570,7 @@ fn a_non_finite_vertex_costs_only_the_faces_around_it() {
     let reference = unwrap(&p, &rest, &[], &[], &o).unwrap();
     p[9][2] = f64::NAN;
     let u = unwrap(&p, &f, &[], &[], &o).expect("a bad vertex is not a global error");
-    let failed: Vec<&arappp_core::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
+    let failed: Vec<&arappp_core::pipeline::unwrap::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
     assert_eq!(failed.len(), 1);
     assert_eq!(failed[0].faces, around.iter().map(|&k| k as u32).collect::<Vec<_>>());
     assert!(matches!(failed[0].error, Some(MeshError::NonFiniteCoordinate { vertex: 9, .. })));
@@ -704,7 +706,7 @@ fn a_face_repeating_a_vertex_costs_only_itself() {
     let o = Options::default();
     let reference = unwrap(&p, &f, &[], &[], &o).unwrap();
     let u = unwrap(&p, &bad, &[], &[], &o).unwrap();
-    let failed: Vec<&arappp_core::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
+    let failed: Vec<&arappp_core::pipeline::unwrap::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
     assert_eq!(failed.len(), 1);
     assert_eq!(failed[0].faces, vec![f.len() as u32]);
     assert_eq!(failed[0].error, Some(MeshError::RepeatedVertexInFace { face: f.len(), vertex: 5, corners: [5, 5, 12] }));

@@ -1,9 +1,9 @@
 //! LSCM (Lévy et al. 2002) and ARAP (Liu et al. 2008, the special case of
 //! §4.2): properties that hold exactly and can fail.
 
-use arappp_core::arap::{arap, closest_rotation, Arap};
-use arappp_core::lscm::{lscm, Lscm};
-use arappp_core::metrics::distortion_per_vertex;
+use arappp_core::analysis::metrics::distortion_per_vertex;
+use arappp_core::methods::arap::{arap, closest_rotation, Arap};
+use arappp_core::methods::lscm::{lscm, Lscm};
 use arappp_core::{MeshError, Options};
 
 /// Deterministic pseudo-random numbers in [0, 1) (an LCG; tests must not depend on a crate).
@@ -49,7 +49,7 @@ fn grid(nx: usize, ny: usize, jitter: f64, seed: u64, keep: impl Fn(usize, usize
             }
         }
     }
-    arappp_core::generate::compact_points(&pts, &faces)
+    arappp_core::mesh::generate::compact_points(&pts, &faces)
 }
 
 /// Planar points placed on a tilted plane in 3D, so nothing relies on z = 0.
@@ -249,7 +249,7 @@ fn arap_of_a_planar_disk_is_a_rigid_motion() {
     }
     // From Floater's map on a circle (the paper's start), far from rigid for an L shape,
     // local/global converges only linearly, but it must improve.
-    let floater = arappp_core::arap::arap_initial_map(&pos, &faces).unwrap();
+    let floater = arappp_core::methods::arap::arap_initial_map(&pos, &faces).unwrap();
     let solver = Arap::new(&pos, &faces, &Options::default().with_max_iterations(20).with_tolerance(0.0)).unwrap();
     let one = solver.solve_from(&floater).unwrap();
     let (first, last) = (one.history[0].metrics, one.metrics);
@@ -328,7 +328,7 @@ fn arap_energy_is_liu_et_al_energy() {
     let r = solver.solve().unwrap();
     assert_eq!(r.history.len(), 5);
     for h in [&r.history[0], r.history.last().unwrap()] {
-        let uv = if h.iteration == 0 { arappp_core::arap::arap_start(&pos, &faces).unwrap() } else { r.uv.clone() };
+        let uv = if h.iteration == 0 { arappp_core::methods::arap::arap_start(&pos, &faces).unwrap() } else { r.uv.clone() };
         let liu = liu_energy(&pos, &faces, &uv);
         eprintln!("iteration {}: W (§4.2 special case) = {:.12e}, 2·E_Liu = {:.12e}", h.iteration, h.energy, 2.0 * liu);
         assert!(liu > 1e-8, "a curved mesh has ARAP energy, got {liu}");

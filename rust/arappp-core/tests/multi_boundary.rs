@@ -4,10 +4,13 @@
 
 mod support;
 
-use arappp_core::holes::{arappp_lscm_init, arappp_multi_boundary, arappp_virtual_nodes, outer_boundary, HoleFilling};
-use arappp_core::lscm::lscm;
-use arappp_core::metrics::{distortion_per_vertex, Metrics};
-use arappp_core::{arappp, DiskResult, Holes, Options, Topology};
+use arappp_core::analysis::metrics::{distortion_per_vertex, Metrics};
+use arappp_core::mesh::topology::Topology;
+use arappp_core::methods::lscm::lscm;
+use arappp_core::methods::run::DiskResult;
+use arappp_core::strategies::holes::Holes;
+use arappp_core::strategies::holes::{arappp_lscm_init, arappp_multi_boundary, arappp_virtual_nodes, outer_boundary, HoleFilling};
+use arappp_core::{arappp, Options};
 
 /// A triangulated `nx × ny` grid over `[0, nx] × [0, ny]`, without the cells
 /// inside the `holes` rectangles `[i0, i1) × [j0, j1)`, lifted onto a smooth
@@ -37,7 +40,7 @@ fn grid_with_holes(nx: usize, ny: usize, holes: &[[usize; 4]], height: f64) -> (
             }
         }
     }
-    arappp_core::generate::compact_points(&pos, &faces)
+    arappp_core::mesh::generate::compact_points(&pos, &faces)
 }
 
 /// An annulus between an outer ring of `m_out` vertices (radius 3) and an

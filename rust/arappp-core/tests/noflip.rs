@@ -1,10 +1,10 @@
 //! Flip-free maps: Smith–Schaefer max step, the symmetric-Dirichlet polish,
 //! and the no-flip strategy on shared and generated high-curvature meshes.
 
-use arappp_core::distortion_per_vertex;
-use arappp_core::noflip::{max_injective_step, signed_area_min};
-use arappp_core::polish::{polish_symmetric_dirichlet, symmetric_dirichlet_energy, PolishMethod, PolishOptions};
-use arappp_core::Topology;
+use arappp_core::analysis::metrics::distortion_per_vertex;
+use arappp_core::injectivity::polish::{polish_symmetric_dirichlet, symmetric_dirichlet_energy, PolishMethod, PolishOptions};
+use arappp_core::injectivity::step::{max_injective_step, signed_area_min};
+use arappp_core::mesh::topology::Topology;
 use faer::prelude::*;
 use faer::sparse::{SparseColMat, Triplet};
 use std::f64::consts::PI;
@@ -282,9 +282,10 @@ fn polish_rejects_a_flipped_start() {
 
 // ---------------------------------------------------------------- strategy
 
-use arappp_core::holes::arappp_multi_boundary;
-use arappp_core::noflip::{no_flip, NoFlipOptions, L2_TARGET};
-use arappp_core::{Metrics, Options};
+use arappp_core::analysis::metrics::Metrics;
+use arappp_core::strategies::holes::arappp_multi_boundary;
+use arappp_core::strategies::noflip::{no_flip, NoFlipOptions, L2_TARGET};
+use arappp_core::Options;
 
 fn shared_mesh(name: &str) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let m = support::shared_mesh(name);
@@ -348,7 +349,7 @@ fn no_flip_on_generated_bumps() {
         check_disk(&format!("disk bump h={h} σ={sigma}"), &pos, &faces, true);
     }
     // The square bump of crate::generate.
-    let g = arappp_core::generate::bump(8000, 1.0, 0.15);
+    let g = arappp_core::mesh::generate::bump(8000, 1.0, 0.15);
     check_disk("square bump h=1 σ=0.15", &g.positions, &g.faces, true);
 }
 
@@ -359,15 +360,15 @@ fn no_flip_on_extreme_bumps_is_valid_but_misses_the_l2_target() {
     let (pos, faces) = bump(20, 3.0, 0.3);
     check_disk("disk bump h=3 σ=0.3", &pos, &faces, false);
     for (h, sigma) in [(2.0, 0.15), (4.0, 0.2)] {
-        let g = arappp_core::generate::bump(8000, h, sigma);
+        let g = arappp_core::mesh::generate::bump(8000, h, sigma);
         check_disk(&format!("square bump h={h} σ={sigma}"), &g.positions, &g.faces, false);
     }
 }
 
 #[test]
 fn no_flip_timings_record_the_stages_that_ran() {
-    use arappp_core::noflip::{Stage, THETAS};
-    let g = arappp_core::generate::bump(4000, 4.0, 0.2);
+    use arappp_core::strategies::noflip::{Stage, THETAS};
+    let g = arappp_core::mesh::generate::bump(4000, 4.0, 0.2);
     let report = no_flip(&g.positions, &g.faces, &[], &Options::default(), &NoFlipOptions::default()).unwrap();
     assert!(report.plain.flipped > 0, "the test needs a mesh on which plain ARAP++ folds");
     let t = report.result.timings;
@@ -384,7 +385,7 @@ fn no_flip_timings_record_the_stages_that_ran() {
     assert_eq!(report.theta_search.len(), THETAS.len());
     assert!(report.result.timings.theta_search > 0.0 && report.result.timings.guarded > 0.0, "{:?}", report.result.timings);
     // A flip-free plain run comes back without any polish.
-    let flat = arappp_core::generate::bump(2000, 0.2, 0.3);
+    let flat = arappp_core::mesh::generate::bump(2000, 0.2, 0.3);
     let report = no_flip(&flat.positions, &flat.faces, &[], &Options::default(), &NoFlipOptions::default()).unwrap();
     assert_eq!(report.stage, Stage::Plain);
     assert_eq!((report.result.timings.polish, report.result.timings.stretch_polish), (0.0, 0.0));

@@ -3,10 +3,13 @@
 //! own start map stretched and offset), so a flip-free map holding them
 //! exists, but setting them onto the fitted start map folds it.
 
-use arappp_core::generate::{grid, unit_noise};
-use arappp_core::noflip::{arappp_no_flip, signed_area_min};
-use arappp_core::pinstart::flip_free_pinned_start;
-use arappp_core::{InitialMap, Options, Pin, Solver};
+use arappp_core::global::system::Pin;
+use arappp_core::injectivity::step::signed_area_min;
+use arappp_core::mesh::generate::{grid, unit_noise};
+use arappp_core::methods::init::InitialMap;
+use arappp_core::strategies::noflip::arappp_no_flip;
+use arappp_core::strategies::pinstart::flip_free_pinned_start;
+use arappp_core::{Options, Solver};
 
 fn field() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     let g = grid(64, 0.25, 0, |x, y| 0.3 * (-((x - 0.5).powi(2) + (y - 0.45).powi(2)) / 0.08).exp());

@@ -8,7 +8,9 @@
 #[path = "../../../fuzz/src/harness.rs"]
 mod harness;
 
-use arappp_core::{unwrap, Holes, InitialMap, MeshError, Options};
+use arappp_core::methods::init::InitialMap;
+use arappp_core::strategies::holes::Holes;
+use arappp_core::{unwrap, MeshError, Options};
 use harness::{case_from_bytes, check, named_cases, Case};
 use proptest::collection::vec;
 use proptest::prelude::any;
@@ -128,10 +130,10 @@ fn regression_one_vertex_pinned_to_two_uvs() {
     let two = [(10, [-3.1, -3.1]), (10, [-3.1, -3.0])];
     for no_flip in [false, true] {
         let options = Options::default().with_no_flip(no_flip);
-        let got = arappp_core::solver::arappp_with_pins(&c.positions, &c.faces, &two, &options);
+        let got = arappp_core::strategies::dispatch::arappp_with_pins(&c.positions, &c.faces, &two, &options);
         assert!(matches!(got, Err(MeshError::InvalidPin { vertex: 10, .. })), "{got:?}");
         let same = [(10, [-3.1, -3.1]), (10, [-3.1, -3.1]), (0, [0.0, 0.0])];
-        let r = arappp_core::solver::arappp_with_pins(&c.positions, &c.faces, &same, &options).unwrap();
+        let r = arappp_core::strategies::dispatch::arappp_with_pins(&c.positions, &c.faces, &same, &options).unwrap();
         assert_eq!((r.uv[10], r.uv[0]), ([-3.1, -3.1], [0.0, 0.0]));
     }
 }
@@ -149,10 +151,10 @@ fn regression_no_flip_with_lscm_holes() {
         .with_fixed_vertex(Some(0))
         .with_max_restarts(1)
         .with_max_iterations(4)
-        .with_global_system(arappp_core::GlobalSystem::Symmetric);
+        .with_global_system(arappp_core::global::system::GlobalSystem::Symmetric);
     for options in [base, fuzzed] {
         let r = arappp_core::arappp(&c.positions, &c.faces, &options).unwrap();
-        assert!(arappp_core::noflip::signed_area_min(&c.faces, &r.uv) > 0.0, "{options:?}");
+        assert!(arappp_core::injectivity::step::signed_area_min(&c.faces, &r.uv) > 0.0, "{options:?}");
         let u = unwrap(&c.positions, &c.faces, &[], &[], &options).unwrap();
         assert!(u.islands[0].error.is_none());
         for t in &u.corner_uv {

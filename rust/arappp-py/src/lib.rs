@@ -190,7 +190,7 @@ fn faces_u32<'a>(faces: &'a IndexRows<'a, 3>, vertex_count: usize) -> Result<Cow
     })
 }
 
-fn metrics_dict<'py>(py: Python<'py>, m: &core::Metrics) -> PyResult<Bound<'py, PyDict>> {
+fn metrics_dict<'py>(py: Python<'py>, m: &core::analysis::metrics::Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("angle", m.angle)?;
     d.set_item("area", m.area)?;
@@ -200,7 +200,7 @@ fn metrics_dict<'py>(py: Python<'py>, m: &core::Metrics) -> PyResult<Bound<'py, 
     Ok(d)
 }
 
-fn history_list<'py>(py: Python<'py>, history: &[core::IterationRecord]) -> PyResult<Bound<'py, PyList>> {
+fn history_list<'py>(py: Python<'py>, history: &[core::methods::run::IterationRecord]) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
     for rec in history {
         let d = metrics_dict(py, &rec.metrics)?;
@@ -211,7 +211,7 @@ fn history_list<'py>(py: Python<'py>, history: &[core::IterationRecord]) -> PyRe
     Ok(list)
 }
 
-fn timings_dict<'py>(py: Python<'py>, t: &core::Timings) -> PyResult<Bound<'py, PyDict>> {
+fn timings_dict<'py>(py: Python<'py>, t: &core::methods::run::Timings) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("setup", t.setup)?;
     d.set_item("factorization", t.factorization)?;
@@ -232,7 +232,7 @@ fn corner_uv_array<'py>(py: Python<'py>, uv: &[[[f64; 2]; 3]]) -> PyResult<Bound
     Ok(flat.reshape([uv.len(), 3, 2])?.into_any())
 }
 
-fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, PyDict>> {
+fn unwrap_dict<'py>(py: Python<'py>, u: &core::pipeline::unwrap::Unwrap) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("uv", corner_uv_array(py, &u.corner_uv)?)?;
     match &u.metrics {
@@ -323,7 +323,7 @@ fn options(
 /// Pins as the core takes them. Only what the core's `u32` ids cannot
 /// represent is rejected here; range and finiteness are the core's to check
 /// (`MeshError::InvalidPin`), so its message is the one users see.
-fn pins_vec(ids: &[i64], uv: &[[f64; 2]]) -> Result<Vec<core::Pin>, Failure> {
+fn pins_vec(ids: &[i64], uv: &[[f64; 2]]) -> Result<Vec<core::global::system::Pin>, Failure> {
     if ids.len() != uv.len() {
         return Err(Failure::Input(format!("{} pin ids but {} pin UVs", ids.len(), uv.len())));
     }
@@ -376,7 +376,7 @@ fn id_slice<'a>(array: &'a Option<PyReadonlyArray1<'_, u32>>, name: &str) -> PyR
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, seams, pin_ids, pin_uv, *, weights, fitting, global_system, initial_map, holes,
                     max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, auto_cut, no_flip,
-                    auto_seams=false, chart_l2=core::DEFAULT_L2_BOUND, chart_area=Some(core::DEFAULT_AREA_BOUND),
+                    auto_seams=false, chart_l2=core::pipeline::charts::DEFAULT_L2_BOUND, chart_area=Some(core::pipeline::charts::DEFAULT_AREA_BOUND),
                     face_groups=None, vertex_ids=None, face_ids=None, face_island=None))]
 #[allow(clippy::too_many_arguments)]
 fn unwrap<'py>(
@@ -421,7 +421,7 @@ fn unwrap<'py>(
         no_flip,
     )
     .map_err(|e| Failure::Core(e).into_pyerr(py))?;
-    let bound = core::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
+    let bound = core::pipeline::charts::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
     let face_groups = match &face_groups {
         Some(g) => Some(g.as_slice().map_err(|e| input_error(py, format!("face_groups: {e}")))?),
         None => None,
@@ -448,12 +448,12 @@ fn unwrap<'py>(
             .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
         let pins = pins_vec(pin_ids, pin_uv)?;
         let run = if auto_seams {
-            core::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups).map(|c| {
+            core::pipeline::charts::unwrap_charts(positions, &faces, &seams, &pins, &opts, &bound, face_groups).map(|c| {
                 let rest = (c.face_chart, c.seams, c.seam_length, c.failed);
                 (c.unwrap, Some(rest))
             })
         } else {
-            core::unwrap_grouped(positions, &faces, &seams, &pins, &opts, face_groups).map(|u| (u, None))
+            core::pipeline::front_door::unwrap_grouped(positions, &faces, &seams, &pins, &opts, face_groups).map(|u| (u, None))
         };
         run.map_err(|e| Failure::Core(ids.error(e, None)))
     })?;
@@ -479,9 +479,9 @@ fn disk_dict<'py>(
     py: Python<'py>,
     faces: &[[u32; 3]],
     uv: &[[f64; 2]],
-    metrics: &core::Metrics,
-    history: &[core::IterationRecord],
-    timings: &core::Timings,
+    metrics: &core::analysis::metrics::Metrics,
+    history: &[core::methods::run::IterationRecord],
+    timings: &core::methods::run::Timings,
 ) -> PyResult<Bound<'py, PyDict>> {
     // Per-vertex to per-corner is a gather; the indices were validated by the
     // core before it produced `uv`.
@@ -535,11 +535,11 @@ fn lscm<'py>(
             &[a, b] => Some([a, b]),
             _ => return Err(Failure::Input(format!("LSCM takes exactly two pins or none, got {}", pins.len()))),
         };
-        let result = core::lscm::lscm(positions, &faces, pins)?;
-        let metrics = core::distortion_per_vertex(positions, &faces, &result.uv)?;
+        let result = core::methods::lscm::lscm(positions, &faces, pins)?;
+        let metrics = core::analysis::metrics::distortion_per_vertex(positions, &faces, &result.uv)?;
         Ok((faces, result, metrics))
     })?;
-    let record = core::IterationRecord { iteration: 0, metrics, energy: result.energy };
+    let record = core::methods::run::IterationRecord { iteration: 0, metrics, energy: result.energy };
     disk_dict(py, &faces, &result.uv, &metrics, &[record], &result.timings)
 }
 
@@ -560,7 +560,7 @@ fn arap<'py>(
     let face_rows = faces.rows::<3>("faces")?;
     let (faces, result) = detached(py, || {
         let faces = faces_u32(&face_rows, positions.len())?.into_owned();
-        let result = core::arap::arap(positions, &faces, &opts)?;
+        let result = core::methods::arap::arap(positions, &faces, &opts)?;
         Ok((faces, result))
     })?;
     disk_dict(py, &faces, &result.uv, &result.metrics, &result.history, &result.timings)
@@ -594,7 +594,7 @@ fn distortion<'py>(
         let uv_rows: &[[f64; 2]] = rows(&per_vertex, "uv")?;
         detached(py, || {
             let faces = faces_u32(&face_rows, positions.len())?;
-            Ok(core::distortion_per_vertex(positions, &faces, uv_rows)?)
+            Ok(core::analysis::metrics::distortion_per_vertex(positions, &faces, uv_rows)?)
         })?
     };
     metrics_dict(py, &metrics)
@@ -683,7 +683,7 @@ fn flags<'a>(array: &'a Option<PyReadonlyArray1<'_, bool>>, name: &str) -> PyRes
 }
 
 /// (faces, island_start, duplicate faces, duplicate group starts) of
-/// [`core::face_islands::FaceIslands`], as uint32 arrays.
+/// [`core::mesh::face_islands::FaceIslands`], as uint32 arrays.
 type IslandArrays<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
 
 /// Native entry point behind `arappp.face_islands`: the selected faces of a
@@ -705,7 +705,7 @@ fn face_islands<'py>(
     let islands = detached(py, || {
         let face_start = face_start.to_u32("face_start")?;
         let corner_edge = corner_edge.to_u32("corner_edge")?;
-        Ok(core::face_islands::face_islands(&face_start, &corner_edge, edge_count, selected, seam)?)
+        Ok(core::mesh::face_islands::face_islands(&face_start, &corner_edge, edge_count, selected, seam)?)
     })?;
     let mut group_start = vec![0u32];
     for g in &islands.duplicates {
@@ -768,8 +768,8 @@ fn read_mesh<'py>(py: Python<'py>, path: &str) -> PyResult<(Bound<'py, PyAny>, B
     let text = file_text(path)?;
     let ext = std::path::Path::new(path).extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
     let mesh = match ext.as_str() {
-        "obj" => core::io::parse_obj(&text).map_err(|e| file_error(py, path, e, None))?,
-        "off" => core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?.into_triangles(),
+        "obj" => core::mesh::io::parse_obj(&text).map_err(|e| file_error(py, path, e, None))?,
+        "off" => core::mesh::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?.into_triangles(),
         _ => return Err(file_error(py, path, "unknown mesh format (expected .obj or .off)".to_string(), None)),
     };
     Ok((positions_array(py, &mesh.positions)?, pairs_array(py, &mesh.faces)?))
@@ -783,7 +783,7 @@ type PolygonArrays<'py> = (Bound<'py, PyAny>, Bound<'py, PyArray1<u32>>, Bound<'
 #[pyfunction]
 fn read_off_polygons<'py>(py: Python<'py>, path: &str) -> PyResult<PolygonArrays<'py>> {
     let text = file_text(path)?;
-    let off = core::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
+    let off = core::mesh::io::parse_off_polygons(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
     Ok((positions_array(py, &off.positions)?, PyArray1::from_vec(py, off.face_start), PyArray1::from_vec(py, off.corners)))
 }
 
@@ -792,7 +792,7 @@ fn read_off_polygons<'py>(py: Python<'py>, path: &str) -> PyResult<PolygonArrays
 #[pyfunction]
 fn read_seams<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyAny>> {
     let text = file_text(path)?;
-    let seams = core::io::parse_seams(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
+    let seams = core::mesh::io::parse_seams(&text).map_err(|e| file_error(py, path, e.to_string(), e.line))?;
     pairs_array(py, &seams)
 }
 
@@ -812,7 +812,7 @@ fn cut_along_seams<'py>(
         let v = vertex_count;
         let seams = seam_rows
             .to_u32(v, |seam, index| Failure::Input(format!("seam {seam} refers to vertex {index}, but the mesh has only {v} vertices")))?;
-        Ok(core::cut::cut_along_seams(vertex_count, &faces, &seams)?)
+        Ok(core::mesh::cut::cut_along_seams(vertex_count, &faces, &seams)?)
     })?;
     Ok((pairs_array(py, &cut.faces)?, PyArray1::from_vec(py, cut.original_vertex), cut.seam_count))
 }
@@ -840,7 +840,7 @@ fn uv_islands<'py>(
     let corner_uv = corner_uv_rows(py, &uv)?;
     let islands = detached(py, || {
         let faces = faces_u32(&face_rows, vertex_count)?;
-        Ok(core::uv_islands(&faces, corner_uv)?)
+        Ok(core::analysis::overlap::uv_islands(&faces, corner_uv)?)
     })?;
     Ok((PyArray1::from_vec(py, islands.face_island), islands.count))
 }
@@ -859,7 +859,7 @@ fn face_distortion<'py>(
     let corner_uv = corner_uv_rows(py, &uv)?;
     let fd = detached(py, || {
         let faces = faces_u32(&face_rows, positions.len())?;
-        Ok(core::metrics::face_distortion(positions, &faces, corner_uv)?)
+        Ok(core::analysis::metrics::face_distortion(positions, &faces, corner_uv)?)
     })?;
     let d = PyDict::new(py);
     d.set_item("area_3d", PyArray1::from_vec(py, fd.area_3d))?;
@@ -883,9 +883,9 @@ fn _panic_for_test(py: Python<'_>, message: String) -> PyResult<()> {
 fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MeshError", m.py().get_type::<MeshError>())?;
-    m.add("LARGE_ISLAND_FACES", core::options::LARGE_ISLAND_FACES)?;
-    m.add("DEFAULT_CHART_L2_BOUND", core::DEFAULT_L2_BOUND)?;
-    m.add("DEFAULT_CHART_AREA_BOUND", core::DEFAULT_AREA_BOUND)?;
+    m.add("LARGE_ISLAND_FACES", core::global::system::LARGE_ISLAND_FACES)?;
+    m.add("DEFAULT_CHART_L2_BOUND", core::pipeline::charts::DEFAULT_L2_BOUND)?;
+    m.add("DEFAULT_CHART_AREA_BOUND", core::pipeline::charts::DEFAULT_AREA_BOUND)?;
     m.add_function(wrap_pyfunction!(unwrap, m)?)?;
     m.add_function(wrap_pyfunction!(distortion, m)?)?;
     m.add_function(wrap_pyfunction!(overlaps, m)?)?;

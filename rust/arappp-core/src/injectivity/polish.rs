@@ -6,7 +6,7 @@
 //! energy Blender's Minimum Stretch (SLIM) minimises. It is a barrier: it goes
 //! to +∞ as any triangle collapses, so a descent method whose steps stay
 //! inside the flip-free region (each step capped by
-//! [`crate::strategies::noflip::max_injective_step`], then Armijo backtracking on E)
+//! [`crate::injectivity::step::max_injective_step`], then Armijo backtracking on E)
 //! keeps every triangle positively oriented and never increases E.
 //!
 //! Two descent directions, [`PolishMethod`]:
@@ -595,7 +595,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
 /// What every polish of one mesh shares, whatever its energy, start or
 /// fixed vertices: the rest shapes, the system's pattern and its symbolic
 /// Cholesky (the no-flip strategy polishes one mesh two or more times, the
-/// pinned start up to [`crate::pinstart::MAX_ROUNDS`] times).
+/// pinned start up to [`crate::strategies::pinstart::MAX_ROUNDS`] times).
 pub(crate) struct PolishSystem {
     rest: Rest,
     pairs_per_face: Vec<[(usize, usize); 21]>,

@@ -35,9 +35,8 @@ use faer::Side;
 
 use crate::analysis::metrics::distortion_per_vertex;
 use crate::error::MeshError;
+use crate::local::flatten::{is_degenerate_triangle, triangle_flattening};
 use crate::local::flatten::{local_flattening, RingGeometry};
-// The per-triangle flattening lived here; its old paths stay.
-pub use crate::local::flatten::{is_degenerate_triangle, triangle_flattening, DEGENERATE_AREA_RATIO};
 use crate::local::weights::ring_weights;
 use crate::local::weights::Weights;
 use crate::mesh::geometry::{corner_angles, corner_lengths, mollify, triangle_area};

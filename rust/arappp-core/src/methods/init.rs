@@ -60,7 +60,7 @@ pub fn initial_map(topo: &Topology, positions: &[[f64; 3]], weights: &[f64], out
 /// Laplacian, solved by one sparse Cholesky. Every interior vertex is still a
 /// convex combination Σ_j s_ij u_j / Σ_j s_ij with positive weights, so the
 /// map is still a bijection onto the disk (Floater 2003).
-/// ([`crate::InitialMap::ShapePreservingSymmetric`].)
+/// ([`crate::methods::init::InitialMap::ShapePreservingSymmetric`].)
 pub fn initial_map_symmetric(
     topo: &Topology,
     positions: &[[f64; 3]],

@@ -2,7 +2,7 @@
 //! SIGGRAPH 2002): free boundary, two pinned vertices.
 //!
 //! A public method of its own: the initial map of the multi-boundary
-//! approach 1 of §4.5 ([`crate::pipeline::options::Holes::LscmInit`]) and a baseline of
+//! approach 1 of §4.5 ([`crate::strategies::holes::Holes::LscmInit`]) and a baseline of
 //! the paper's Table 3. It needs no hole filling, so it runs on any
 //! genus-0 mesh with one or several boundary loops.
 //!

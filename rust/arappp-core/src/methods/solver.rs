@@ -21,11 +21,10 @@ use crate::mesh::geometry::{angle_defects, corner_angles, corner_lengths, mollif
 use crate::mesh::topology::{check_positions, Topology, NO_FACE};
 use crate::methods::init::initial_map;
 use crate::methods::init::InitialMap;
+use crate::methods::run::{DiskResult, IterationRecord, Timings};
 use faer::Mat;
 use rayon::prelude::*;
 use std::time::Instant;
-
-pub use crate::methods::run::{DiskResult, IterationRecord, Timings};
 
 /// Options of Algorithm 1 on one disk ([`Solver`]): the weights, the fitting
 /// family, the global system, the start, the stopping rule and the §4.3

@@ -5,12 +5,12 @@ use crate::error::MeshError;
 use crate::methods::solver::SolverOptions;
 use crate::strategies::StrategyOptions;
 
-// The option vocabularies, each defined by its stage; their earlier paths stay.
-pub use crate::global::system::{GlobalSystem, LARGE_ISLAND_FACES};
-pub use crate::local::fitting::Fitting;
-pub use crate::local::weights::{Weights, INTRINSIC_LAMBDA};
-pub use crate::methods::init::InitialMap;
-pub use crate::strategies::holes::Holes;
+// The option vocabularies, each defined by the stage it configures (one path per item).
+use crate::global::system::GlobalSystem;
+use crate::local::fitting::Fitting;
+use crate::local::weights::Weights;
+use crate::methods::init::InitialMap;
+use crate::strategies::holes::Holes;
 
 /// Options of [`crate::unwrap()`], [`crate::arappp`] and every stage below them:
 /// [`SolverOptions`] for Algorithm 1, inside [`StrategyOptions`] for the

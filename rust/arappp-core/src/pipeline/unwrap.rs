@@ -29,7 +29,7 @@
 
 use crate::analysis::metrics::{distortion, Metrics};
 use crate::error::MeshError;
-pub use crate::global::system::Pin;
+use crate::global::system::Pin;
 use crate::mesh::cut::{cut_along_seams, CutMesh};
 use crate::mesh::cut_islands::{cut_islands, orientation, CutIsland};
 use crate::mesh::cutgraph::{auto_cut_grouped, hole_cut, CutGraph, CutParams};

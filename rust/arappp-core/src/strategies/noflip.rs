@@ -2,14 +2,12 @@
 //! then flip-free stages built on the step limit of
 //! [`crate::injectivity::step`] and the polish of [`crate::injectivity::polish`].
 
-// The step limit lived here; its old paths stay.
-pub use crate::injectivity::step::{max_injective_step, signed_area_min, STEP_SAFETY};
-
 use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::analysis::overlap::overlaps;
 use crate::error::MeshError;
 use crate::global::system::Pin;
 use crate::injectivity::polish::{polish_with_system, PolishEnergy, PolishOptions, PolishReport, PolishSystem};
+use crate::injectivity::step::{max_injective_step, signed_area_min};
 use crate::mesh::topology::Topology;
 use crate::methods::run::{DiskResult, IterationRecord};
 use crate::methods::solver::{Solver, SolverOptions};

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import height_field
+from meshes import height_field
 
 
 @pytest.fixture(scope="module")

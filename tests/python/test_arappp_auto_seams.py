@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 from blender_helpers import REPO
-from conftest import height_field, sphere
+from meshes import height_field, sphere
 
 import arappp
 

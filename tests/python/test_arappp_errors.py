@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import grid
+from meshes import grid
 
 # unwrap validates per island (after cutting at seams); lscm and arap take one
 # disk and validate it whole, through the same core checks.
@@ -363,7 +363,7 @@ class TestCallerIds:
         assert "vertex 105 has a non-finite coordinate" in island.error
 
     def test_a_closed_island_is_named_by_the_callers_island_number(self):
-        from conftest import sphere
+        from meshes import sphere
 
         v, f = sphere(2)
         plain = arappp.unwrap(v, f, on_island_error="keep").islands[0]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import assert_metrics_match, grid, height_field, reference_metrics
+from meshes import assert_metrics_match, grid, height_field, reference_metrics
 
 
 def test_unwrap_metrics_match_numpy(bump):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import assert_metrics_match, reference_metrics
+from meshes import assert_metrics_match, reference_metrics
 
 
 def test_nefertiti_round_trip(shared_mesh, tmp_path):

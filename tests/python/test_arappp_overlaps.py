@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import grid, height_field
+from meshes import grid, height_field
 
 import arappp
 

@@ -323,7 +323,7 @@ def test_apps_demo_script(tmp_path):
 
 
 def _closed_obj(path):
-    from conftest import sphere
+    from meshes import sphere
     V, F = sphere(3)
     path.write_text("".join("v {} {} {}\n".format(*p) for p in V) +
                     "".join("f {} {} {}\n".format(*(f + 1)) for f in F))
@@ -369,7 +369,7 @@ def test_demo_prints_no_figures_for_a_failed_method(tmp_path):
     res, out = run_in_blender(PRELUDE + """
 sys.path.insert(0, {scripts!r})
 import apps_demo
-from conftest import sphere
+from meshes import sphere
 V, F = sphere(2)
 ob = mesh_object("Closed", V.tolist(), F.tolist())
 objs = [ob]

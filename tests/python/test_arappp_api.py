@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import grid, grid_with_hole, height_field, l_shaped_disk
+from meshes import grid, grid_with_hole, height_field, l_shaped_disk
 
 METRIC_KEYS = {"angle", "area", "l2_stretch", "flipped", "degenerate"}
 TIMING_KEYS = {"setup", "factorization", "local", "solve", "start_map", "theta_search", "guarded", "polish",

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import grid_with_hole, height_field
+from meshes import grid_with_hole, height_field
 
 
 def signed_areas(uv: np.ndarray) -> np.ndarray:

@@ -1,5 +1,5 @@
-"""Shared fixtures: generated meshes (a fresh clone has no ../shared) and the
-path to the shared meshes when they are there.
+"""Test meshes every test can build (a fresh clone has no ../shared) and the reference metrics they are
+checked against; the path to the shared meshes and the one way to skip when they are absent.
 
 Generated meshes are plain numpy (V, 3) float64 / (F, 3) int64 arrays,
 counter-clockwise seen from +z (or from outside), so every test file, with or
@@ -172,47 +172,8 @@ def assert_metrics_match(got: dict, want: dict, rtol: float = 1e-9) -> None:
     assert got["degenerate"] == want["degenerate"]
 
 
-
-@pytest.fixture(scope="session")
-def shared_meshes() -> Path:
-    """``../shared/meshes`` beside the repository; skips the test when absent."""
+def require_shared_meshes() -> Path:
+    """``../shared/meshes`` beside the repository; skips the calling test, saying where it looked, when absent."""
     if not SHARED_MESHES.is_dir():
         pytest.skip(f"shared meshes not found at {SHARED_MESHES} (a plain clone has no ../shared)")
     return SHARED_MESHES
-
-
-@pytest.fixture(scope="session")
-def shared_mesh(shared_meshes):
-    """Factory: ``shared_mesh("nefertiti.off")`` -> (V, F); skips when that file is absent."""
-
-    def load(name: str):
-        path = shared_meshes / name
-        if not path.is_file():
-            pytest.skip(f"shared mesh {path} not found")
-        return read_mesh(path)
-
-    return load
-
-
-@pytest.fixture(scope="session")
-def flat_grid():
-    """An irregular planar 12 × 10 grid: every good map of it is an isometry."""
-    return grid(12, 10, jitter=0.3, seed=1)
-
-
-@pytest.fixture(scope="session")
-def bump():
-    """A curved 24 × 24 height field (1152 faces): the everyday test mesh."""
-    return height_field(24, 24)
-
-
-@pytest.fixture(scope="session")
-def large_bump():
-    """A 200 × 200 height field (80k faces): long enough to watch other threads run."""
-    return height_field(200, 200, jitter=0.2, seed=3)
-
-
-@pytest.fixture(scope="session")
-def closed_sphere():
-    """A closed genus-0 sphere (128 faces): no boundary, must be cut to unwrap."""
-    return sphere(2)

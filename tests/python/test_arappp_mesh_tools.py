@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import arappp
-from conftest import grid, height_field
+from meshes import grid, height_field
 
 # ---- files ---------------------------------------------------------------------------------------
 
@@ -117,7 +117,7 @@ def boundary_loops(f: np.ndarray) -> int:
 
 
 def grid_vertex(n: int, i: int, j: int) -> int:
-    return j * (n + 1) + i  # conftest.grid numbering
+    return j * (n + 1) + i  # meshes.grid numbering
 
 
 def test_a_seam_loop_cuts_a_disk_in_two_and_doubles_its_vertices():
