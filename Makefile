@@ -114,9 +114,10 @@ compare: deps develop
 	$(PY) blender_scripts/compare.py --out $(OUT)/compare
 
 # Seconds and peak memory from 10k to 1M faces, one process per cell, then every shared mesh against
-# Blender's unwraps on the same cut with per-stage seconds: out/bench/bench.md + bench.png.
+# Blender's unwraps on the same cut with per-stage seconds: out/bench/bench.md + bench.png, and the report
+# again as docs/BENCH.md (headed by the date and commit), the benchmark page the README links.
 # BENCH_ARGS passes options, e.g. BENCH_ARGS="--sizes 10000 100000 --limit 60" or "--tables real".
 BENCH_ARGS ?=
 bench: deps develop
-	$(PY) blender_scripts/bench.py --out $(OUT)/bench $(BENCH_ARGS)
+	$(PY) blender_scripts/bench.py --out $(OUT)/bench --docs docs/BENCH.md $(BENCH_ARGS)
 

@@ -304,6 +304,7 @@ def main(argv=None):
     ap.add_argument("--tables", nargs="*", default=["heightfield", "real"], choices=["heightfield", "real"])
     ap.add_argument("--meshes", nargs="*", help="shared meshes of the second table, by name prefix")
     ap.add_argument("--real-worker", help=argparse.SUPPRESS)
+    ap.add_argument("--docs", help="also write the report here, headed by the date and commit (make bench: docs/BENCH.md)")
     ap.add_argument("--quick", action="store_true",
                     help="every code path on small inputs (make test): one 3k-face size, the generated meshes only")
     args = ap.parse_args(argv)
@@ -353,7 +354,22 @@ def main(argv=None):
         real = run_real(names, timeout=20 * args.limit)
     out.mkdir(parents=True, exist_ok=True)
     report(results, args, out, load, real)
+    if args.docs:
+        write_docs(Path(args.docs), (out / "bench.md").read_text(), argv)
     return 0
+
+
+def write_docs(path, text, argv):
+    """The run's report as docs/BENCH.md: what a newcomer reads, with the run it came from."""
+    try:
+        commit = subprocess.run(["git", "-C", str(HERE.parent), "log", "-1", "--format=%h %s"], capture_output=True,
+                                text=True, timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = "unknown"
+    head = ["<!-- Written by `make bench` (blender_scripts/bench.py --docs); a new run replaces it. -->", "",
+            "Run of {} on commit {} (`bench.py {}`). Every figure below is that run's.".format(
+                time.strftime("%Y-%m-%d"), commit or "unknown", " ".join(argv if argv is not None else sys.argv[1:])), ""]
+    path.write_text("\n".join(head) + text)
 
 
 def report(results, args, out, load, real=()):

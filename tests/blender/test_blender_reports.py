@@ -18,8 +18,8 @@ sys.path.insert(0, str(REPO / "blender_scripts"))
 import unwrap_methods as um  # noqa: E402
 
 
-def run_script(name, out, tmp_path, timeout=300):
-    proc = subprocess.run([PYTHON, str(REPO / "blender_scripts" / name), "--quick", "--out", str(out)],
+def run_script(name, out, tmp_path, *extra, timeout=300):
+    proc = subprocess.run([PYTHON, str(REPO / "blender_scripts" / name), "--quick", "--out", str(out), *extra],
                           env=isolated_env(tmp_path), capture_output=True, text=True, timeout=timeout)
     assert proc.returncode == 0, (proc.stdout + proc.stderr)[-6000:]
     return proc.stdout
@@ -48,7 +48,7 @@ def test_quick_compare_runs_every_table(tmp_path):
 
 def test_quick_bench_runs_both_tables(tmp_path):
     out = tmp_path / "bench"
-    run_script("bench.py", out, tmp_path)
+    run_script("bench.py", out, tmp_path, "--docs", str(tmp_path / "BENCH.md"))
     cells = json.loads((out / "bench.json").read_text())
     assert {c["method"] for c in cells} == {"ARAP++ operator", "ARAP++ arappp.unwrap", "Blender ANGLE_BASED",
                                             "Blender CONFORMAL", "Blender MINIMUM_STRETCH", "xatlas"}
@@ -61,6 +61,9 @@ def test_quick_bench_runs_both_tables(tmp_path):
         assert r["cut"] == ("auto_cut" if r["mesh"] == "gen/torus" else "-")
     text = (out / "bench.md").read_text()
     assert "## Seconds" in text and "gen/torus" in text
+    # make bench's docs/BENCH.md is the same report, headed by the run it came from.
+    docs = (tmp_path / "BENCH.md").read_text()
+    assert docs.endswith(text) and "--quick" in docs.split("\n")[2]
 
 
 def test_the_baselines_solve_each_piece_of_a_cut_on_its_own():

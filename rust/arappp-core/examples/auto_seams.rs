@@ -4,7 +4,8 @@
 use arappp_core::global::system::GlobalSystem;
 use arappp_core::mesh::io;
 use arappp_core::methods::init::InitialMap;
-use arappp_core::pipeline::charts::{unwrap_charts, ChartBound};
+use arappp_core::pipeline::charts::bound::ChartBound;
+use arappp_core::pipeline::charts::unwrap_charts;
 use arappp_core::Options;
 use std::path::Path;
 use std::time::Instant;

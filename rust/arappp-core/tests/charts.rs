@@ -3,7 +3,8 @@
 //! depend on thread scheduling.
 use arappp_core::global::system::GlobalSystem;
 use arappp_core::methods::init::InitialMap;
-use arappp_core::pipeline::charts::{unwrap_charts, ChartBound};
+use arappp_core::pipeline::charts::bound::ChartBound;
+use arappp_core::pipeline::charts::unwrap_charts;
 use arappp_core::{distortion, overlaps, Options};
 
 /// A closed genus-1 torus, tube 0.35 around a circle of radius 1.

@@ -376,7 +376,7 @@ fn id_slice<'a>(array: &'a Option<PyReadonlyArray1<'_, u32>>, name: &str) -> PyR
 #[pyfunction]
 #[pyo3(signature = (vertices, faces, seams, pin_ids, pin_uv, *, weights, fitting, global_system, initial_map, holes,
                     max_iterations, tolerance, stretch_theta, fixed_vertex, max_restarts, auto_cut, no_flip,
-                    auto_seams=false, chart_l2=core::pipeline::charts::DEFAULT_L2_BOUND, chart_area=Some(core::pipeline::charts::DEFAULT_AREA_BOUND),
+                    auto_seams=false, chart_l2=core::pipeline::charts::bound::DEFAULT_L2_BOUND, chart_area=Some(core::pipeline::charts::bound::DEFAULT_AREA_BOUND),
                     face_groups=None, vertex_ids=None, face_ids=None, face_island=None))]
 #[allow(clippy::too_many_arguments)]
 fn unwrap<'py>(
@@ -421,7 +421,7 @@ fn unwrap<'py>(
         no_flip,
     )
     .map_err(|e| Failure::Core(e).into_pyerr(py))?;
-    let bound = core::pipeline::charts::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
+    let bound = core::pipeline::charts::bound::ChartBound::default().with_l2_stretch(chart_l2).with_area(chart_area);
     let face_groups = match &face_groups {
         Some(g) => Some(g.as_slice().map_err(|e| input_error(py, format!("face_groups: {e}")))?),
         None => None,
@@ -884,8 +884,8 @@ fn _arappp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MeshError", m.py().get_type::<MeshError>())?;
     m.add("LARGE_ISLAND_FACES", core::global::system::LARGE_ISLAND_FACES)?;
-    m.add("DEFAULT_CHART_L2_BOUND", core::pipeline::charts::DEFAULT_L2_BOUND)?;
-    m.add("DEFAULT_CHART_AREA_BOUND", core::pipeline::charts::DEFAULT_AREA_BOUND)?;
+    m.add("DEFAULT_CHART_L2_BOUND", core::pipeline::charts::bound::DEFAULT_L2_BOUND)?;
+    m.add("DEFAULT_CHART_AREA_BOUND", core::pipeline::charts::bound::DEFAULT_AREA_BOUND)?;
     m.add_function(wrap_pyfunction!(unwrap, m)?)?;
     m.add_function(wrap_pyfunction!(distortion, m)?)?;
     m.add_function(wrap_pyfunction!(overlaps, m)?)?;

@@ -2,7 +2,7 @@
 //! Blender's unwraps and xatlas are all measured by the same code.
 
 use crate::error::MeshError;
-use crate::mesh::geometry::{area_3d, signed_area_2d};
+use crate::mesh::geometry::{area_3d, signed_area_2d, sub2, sub3};
 use glam::{DVec2, DVec3};
 use rayon::prelude::*;
 
@@ -59,16 +59,6 @@ fn angle3(u: [f64; 3], v: [f64; 3]) -> f64 {
 fn angle2(u: [f64; 2], v: [f64; 2]) -> f64 {
     let (u, v) = (DVec2::from_array(u), DVec2::from_array(v));
     u.perp_dot(v).abs().atan2(u.dot(v))
-}
-
-#[inline]
-fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    (DVec3::from_array(a) - DVec3::from_array(b)).to_array()
-}
-
-#[inline]
-fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    (DVec2::from_array(a) - DVec2::from_array(b)).to_array()
 }
 
 /// The Jacobian of the affine map from the UV triangle `q` (signed area `a2`)

@@ -16,10 +16,10 @@ use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, Symbolic
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
 
-/// faer's rayon-parallel sparse triangular solves were 10× slower than
-/// sequential ones on 2 cores (1M-face bump, Cholesky: 7.0 s vs 0.6 s for six
-/// solves; factorizations about equal), and the solver already parallelises
-/// over islands and in the local phase. So faer runs sequentially.
+/// faer's rayon-parallel sparse triangular solves were many times slower
+/// than sequential ones on a 2-core machine (docs/notes/2026-12-22-figures-from-code-comments.md),
+/// and the solver already parallelises over islands and in the local phase.
+/// So faer runs sequentially.
 const PAR: Par = Par::Seq;
 
 /// Right-hand-side columns the kept workspace is sized for: u and v.

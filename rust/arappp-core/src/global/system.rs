@@ -24,18 +24,18 @@ pub enum GlobalSystem {
     Symmetric,
     /// [`GlobalSystem::Eq6`] on islands up to [`LARGE_ISLAND_FACES`] faces,
     /// [`GlobalSystem::Symmetric`] above. faer's sparse LU sizes its work by
-    /// the George–Ng bound (the Cholesky structure of AᵀA), so Eq. (6)'s LU
-    /// costs 3× the Cholesky at 130k faces and 6× at 1M (`examples/phases`:
-    /// 0.41 vs 0.13 s, 10.3 vs 1.7 s), while on the islands where that matters
-    /// the two systems reach the same distortion to within a few percent.
+    /// the George–Ng bound (the Cholesky structure of AᵀA), so on large islands
+    /// Eq. (6)'s LU costs several times the Cholesky, while there the two
+    /// systems reach nearly the same distortion (measured with `examples/phases`:
+    /// docs/notes/2026-12-22-figures-from-code-comments.md).
     Auto,
 }
 
 /// Islands with more faces than this take the fast path of the `Auto`
 /// options: [`GlobalSystem::Symmetric`] (one Cholesky instead of an LU) and
 /// the symmetrised shape-preserving start (one Cholesky instead of an LU and
-/// an LSCM). Below it every factorization costs under about 0.3 s and the
-/// paper's Eq. (6) with the best start is kept.
+/// an LSCM). Below it the factorizations are cheap, and the paper's Eq. (6)
+/// with the best start is kept.
 pub const LARGE_ISLAND_FACES: usize = 100_000;
 
 impl GlobalSystem {

@@ -30,6 +30,7 @@
 
 use crate::mesh::cut::{cut_along_seams, find, CutMesh};
 use crate::mesh::geometry::{angle_defects, corner_angles, corner_lengths};
+use crate::mesh::geometry::{cross3, distance3, length3, sub3};
 use crate::mesh::topology::{Topology, NO_FACE};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -144,7 +145,7 @@ fn cut_graph_opening(
                 // A virtual spoke: reaching a hole is free, the hole is already open.
                 0.0
             } else {
-                distance(positions[a as usize], positions[b as usize]) / (1.0 + params.curvature_pull * 0.5 * (pull(a) + pull(b)))
+                distance3(positions[a as usize], positions[b as usize]) / (1.0 + params.curvature_pull * 0.5 * (pull(a) + pull(b)))
             }
         })
         .collect();
@@ -211,7 +212,7 @@ fn cut_graph_opening(
     for (e, &[a, b]) in edges.ends.iter().enumerate() {
         if in_cut[e] && (a as usize) < v_real && (b as usize) < v_real && !edges.is_boundary_of_real(e, faces.len()) {
             graph.edges.push([a, b]);
-            graph.length += distance(positions[a as usize], positions[b as usize]);
+            graph.length += distance3(positions[a as usize], positions[b as usize]);
         }
     }
     graph
@@ -283,7 +284,7 @@ fn tips(positions: &[[f64; 3]], faces: &[[u32; 3]], edges: &EdgeTable, defect: &
         .iter()
         .map(|&[a, b]| {
             if (a as usize) < v_real && (b as usize) < v_real {
-                distance(positions[a as usize], positions[b as usize])
+                distance3(positions[a as usize], positions[b as usize])
             } else {
                 f64::INFINITY
             }
@@ -546,23 +547,7 @@ fn surface_area(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> f64 {
         .iter()
         .map(|f| {
             let p = positions[f[0] as usize];
-            0.5 * norm(crossp(sub(positions[f[1] as usize], p), sub(positions[f[2] as usize], p)))
+            0.5 * length3(cross3(sub3(positions[f[1] as usize], p), sub3(positions[f[2] as usize], p)))
         })
         .sum()
-}
-
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn crossp(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
-fn distance(a: [f64; 3], b: [f64; 3]) -> f64 {
-    norm(sub(a, b))
 }

@@ -19,14 +19,9 @@ pub fn corner_lengths(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<[f64; 3
         .iter()
         .map(|f| {
             let p = f.map(|v| positions[v as usize]);
-            [dist(p[1], p[2]), dist(p[2], p[0]), dist(p[0], p[1])]
+            [distance3(p[1], p[2]), distance3(p[2], p[0]), distance3(p[0], p[1])]
         })
         .collect()
-}
-
-#[inline]
-fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    DVec3::from_array(a).distance(DVec3::from_array(b))
 }
 
 /// Intrinsic mollification (Sharp and Crane 2020, "A Laplacian for
@@ -94,6 +89,62 @@ pub fn area_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
 pub fn signed_area_2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     let a = DVec2::from_array(a);
     0.5 * (DVec2::from_array(b) - a).perp_dot(DVec2::from_array(c) - a)
+}
+
+// Small vectors as the core stores them ([f64; 3] positions, [f64; 2] UVs), on glam: the one set of
+// vector helpers of the crate, so every module computes a difference, a dot or a cross the same way.
+
+/// `a − b`.
+#[inline]
+pub fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    (DVec3::from_array(a) - DVec3::from_array(b)).to_array()
+}
+
+/// `a · b`.
+#[inline]
+pub fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    DVec3::from_array(a).dot(DVec3::from_array(b))
+}
+
+/// `a × b`.
+#[inline]
+pub fn cross3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    DVec3::from_array(a).cross(DVec3::from_array(b)).to_array()
+}
+
+/// `|a|`.
+#[inline]
+pub fn length3(a: [f64; 3]) -> f64 {
+    DVec3::from_array(a).length()
+}
+
+/// `|a − b|`.
+#[inline]
+pub fn distance3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    DVec3::from_array(a).distance(DVec3::from_array(b))
+}
+
+/// `a / |a|`, or +z for the zero vector (a face with no normal still gets a direction).
+#[inline]
+pub fn unit3_or_z(a: [f64; 3]) -> [f64; 3] {
+    let (v, l) = (DVec3::from_array(a), length3(a));
+    if l > 0.0 {
+        (v / l).to_array()
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+/// `a − b` in the plane.
+#[inline]
+pub fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    (DVec2::from_array(a) - DVec2::from_array(b)).to_array()
+}
+
+/// `a · b` in the plane.
+#[inline]
+pub fn dot2(a: [f64; 2], b: [f64; 2]) -> f64 {
+    DVec2::from_array(a).dot(DVec2::from_array(b))
 }
 
 /// Angle defect 2π − Σ angles of every interior vertex (0 on the boundary),

@@ -39,7 +39,7 @@ use crate::local::flatten::{is_degenerate_triangle, triangle_flattening};
 use crate::local::flatten::{local_flattening, RingGeometry};
 use crate::local::weights::ring_weights;
 use crate::local::weights::Weights;
-use crate::mesh::geometry::{corner_angles, corner_lengths, mollify, triangle_area};
+use crate::mesh::geometry::{corner_angles, corner_lengths, dot2, mollify, sub2, triangle_area};
 use crate::mesh::topology::{check_positions, Topology, NO_FACE};
 use crate::methods::init::initial_map;
 use crate::methods::lscm::{lscm, DEGENERATE_SPRING};
@@ -407,12 +407,6 @@ pub fn arap(positions: &[[f64; 3]], faces: &[[u32; 3]], options: &impl AsRef<Sol
     Arap::new(positions, faces, options)?.solve()
 }
 
-fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    (DVec2::from_array(a) - DVec2::from_array(b)).to_array()
-}
-fn dot2(a: [f64; 2], b: [f64; 2]) -> f64 {
-    DVec2::from_array(a).dot(DVec2::from_array(b))
-}
 /// `m` (rows) times `v`.
 fn mat_vec(m: [[f64; 2]; 2], v: [f64; 2]) -> [f64; 2] {
     DMat2::from_cols_array_2d(&m).transpose().mul_vec2(DVec2::from_array(v)).to_array()

@@ -195,7 +195,7 @@ impl Solver {
     }
 
     /// [`Solver::with_pins`] reusing `topology` when the caller has already
-    /// built it for these faces (building it is ~0.3 s at 1M faces).
+    /// built it for these faces (building it is a large part of a big island's set-up).
     pub(crate) fn with_topology(
         positions: &[[f64; 3]],
         faces: &[[u32; 3]],
@@ -240,7 +240,7 @@ impl Solver {
         let angles = corner_angles(&lengths);
         let geom = RingGeometry::new(&topo, faces, &lengths, &angles);
         let flat = local_flattening(&topo, &geom);
-        // Independent passes over the rings, side by side (~0.4 s at 1M faces in all).
+        // Independent passes over the rings, side by side.
         let ((weights, sp_weights), (twin, surface)) = rayon::join(
             || {
                 rayon::join(
@@ -276,7 +276,7 @@ impl Solver {
                     InitialMap::Auto if faces.len() > crate::global::system::LARGE_ISLAND_FACES => symmetric_start()?,
                     InitialMap::Auto => {
                         // One sparse factorization each, and faer runs sequentially:
-                        // side by side they cost one (Solver::new at 130k faces, when Auto still tried LSCM there: 0.91 s -> 0.60 s).
+                        // side by side they cost about one.
                         let (floater, lscm) = rayon::join(
                             || initial_map(&topo, positions, &sp_weights, &topo.boundary_loops[0], total_area),
                             || crate::methods::lscm::lscm(positions, faces, None).ok().map(|l| l.uv),

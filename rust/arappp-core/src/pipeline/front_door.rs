@@ -6,7 +6,7 @@
 
 use crate::error::MeshError;
 use crate::global::system::Pin;
-use crate::pipeline::charts::mend_overlaps;
+use crate::pipeline::charts::mend::mend_overlaps;
 use crate::pipeline::options::Options;
 use crate::pipeline::unwrap::{finish, solve_islands, Unwrap};
 

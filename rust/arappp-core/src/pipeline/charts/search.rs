@@ -1,0 +1,594 @@
+//! The search of Auto Seams: split the charts that miss the bound, merge neighbours back, dissolve the
+//! charts whose polygons their neighbours can take.
+
+use crate::error::MeshError;
+use crate::global::system::Pin;
+use crate::mesh::geometry::{dot3, length3, sub3, unit3_or_z};
+use crate::methods::run::Timings;
+use crate::pipeline::charts::bound::{chart_passes, folds_but_meets_bound, ChartBound};
+use crate::pipeline::charts::split::{split_by_normals, Groups};
+use crate::pipeline::charts::trial::{border_seams, solve_charts};
+use crate::pipeline::options::Options;
+use crate::pipeline::unwrap::IslandReport;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap, HashSet};
+
+/// Which neighbour a face of a dissolved chart joins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Share {
+    /// The nearest over the chart's faces from the shared border.
+    Nearest,
+    /// The one whose mean normal the face deviates least from.
+    Normals,
+}
+
+impl Share {
+    /// Tries of one way of sharing, each without the neighbours that missed
+    /// the bound in the one before. Normals get two: with one, spot keeps
+    /// 14 charts; a third took homer's whole-map area distortion from
+    /// 0.0377 to 0.0406 for one chart (docs/DESIGN.md, "Auto Seams").
+    pub(super) fn tries(self) -> usize {
+        match self {
+            Share::Nearest => 3,
+            Share::Normals => 2,
+        }
+    }
+}
+
+/// State of the search: a label per face and, per chart label, whether the
+/// chart passed and its report.
+pub(super) struct Search<'a> {
+    pub(super) positions: &'a [[f64; 3]],
+    pub(super) faces: &'a [[u32; 3]],
+    pub(super) user_seams: &'a [[u32; 2]],
+    pub(super) pins: &'a [Pin],
+    pub(super) options: &'a Options,
+    pub(super) bound: ChartBound,
+    pub(super) normals: Vec<[f64; 3]>,
+    pub(super) areas: Vec<f64>,
+    pub(super) neighbours: Vec<[Option<u32>; 3]>,
+    pub(super) groups: Groups,
+    /// The caller's polygon of every face, if given (automatic cuts of
+    /// closed charts keep out of polygons).
+    pub(super) face_group: Option<&'a [u32]>,
+    pub(super) label: Vec<u32>,
+    pub(super) uv: Vec<[[f64; 2]; 3]>,
+    /// Final report per label, for charts that passed or can never pass.
+    pub(super) done: HashMap<u32, (IslandReport, bool)>,
+    /// Groups of input faces on the same three vertices, as the core's
+    /// unwrap set them apart (each face a chart of its own).
+    pub(super) duplicates: Vec<Vec<u32>>,
+    /// Pairs of charts (labels) whose merge was tried and missed the bound:
+    /// the next round pairs each chart with its next-best neighbour instead.
+    pub(super) refused: HashSet<(u32, u32)>,
+    pub(super) next_label: u32,
+    pub(super) timings: Timings,
+    /// Angle defect of every vertex (0 on the mesh boundary).
+    pub(super) defect: Vec<f64>,
+    /// Faces around every vertex.
+    pub(super) valence: Vec<u32>,
+}
+
+/// A chart whose inside holds more net Gaussian curvature than this (in
+/// radians; a hemisphere holds 2π) is split without being solved: no chart
+/// above 4.1 met the default bound on the six real models, and a closed
+/// model's first solves (the whole model, its halves) are the costliest
+/// (docs/DESIGN.md, "Auto Seams").
+pub(super) const UNSOLVED_SPLIT_CURVATURE: f64 = 2.0 * std::f64::consts::PI;
+
+impl Search<'_> {
+    /// Net Gaussian curvature (the sum of angle defects) of the vertices
+    /// inside a chart (all of whose faces are in it), in absolute value.
+    pub(super) fn curvature(&self, chart: &[u32]) -> f64 {
+        let mut count: HashMap<u32, u32> = HashMap::with_capacity(chart.len());
+        for &f in chart {
+            for v in self.faces[f as usize] {
+                *count.entry(v).or_default() += 1;
+            }
+        }
+        let mut inside: Vec<u32> = count.into_iter().filter(|&(v, c)| c == self.valence[v as usize]).map(|(v, _)| v).collect();
+        // Summed in vertex order, so the figure does not depend on hashing.
+        inside.sort_unstable();
+        inside.iter().map(|&v| self.defect[v as usize]).sum::<f64>().abs()
+    }
+
+    /// Splits the charts of `active` whose curvature rules out a map within
+    /// the bound ([`UNSOLVED_SPLIT_CURVATURE`]), and their halves, without
+    /// solving them.
+    pub(super) fn split_unsolvable(&mut self, active: &[u32]) {
+        let mut by_label: HashMap<u32, Vec<u32>> = HashMap::new();
+        for &f in active {
+            by_label.entry(self.label[f as usize]).or_default().push(f);
+        }
+        let mut queue: Vec<Vec<u32>> = by_label.into_values().collect();
+        queue.sort_unstable_by_key(|c| Reverse(c[0]));
+        while let Some(chart) = queue.pop() {
+            if !(self.groups.several(&chart) && self.curvature(&chart) > UNSOLVED_SPLIT_CURVATURE) {
+                continue;
+            }
+            let second = split_by_normals(&chart, &self.normals, &self.areas, &self.neighbours, &self.label, &self.groups);
+            if second.is_empty() {
+                continue;
+            }
+            self.relabel(&chart);
+            self.relabel(&second);
+            let in_second: HashSet<u32> = second.iter().copied().collect();
+            queue.push(chart.into_iter().filter(|f| !in_second.contains(f)).collect());
+            queue.push(second);
+        }
+    }
+    /// Adds the per-phase times of one solve's charts (every trial counts:
+    /// that is where Auto Seams spends its time); `total` stays the wall time.
+    pub(super) fn add_timings(&mut self, reports: &[IslandReport]) {
+        for r in reports {
+            let total = self.timings.total;
+            self.timings.add(&r.timings);
+            self.timings.total = total;
+        }
+    }
+
+    /// Splits until every chart passes or cannot be split.
+    ///
+    /// Each round solves the active charts with plain ARAP++ first: a plain
+    /// map that meets the bound is flip-free and is kept as it is, and one
+    /// that misses it on stretch, area or overlap is split without paying for
+    /// the flip-free strategy. Only a chart whose plain map folds but
+    /// otherwise meets the bound is solved again with the flip-free strategy
+    /// (when the options ask for it), and judged on that map.
+    pub(super) fn split_until_bounded(&mut self) -> Result<(), MeshError> {
+        let plain = self.options.clone().with_no_flip(false);
+        let mut active: Vec<u32> = (0..self.faces.len() as u32).collect();
+        while !active.is_empty() {
+            self.split_unsolvable(&active);
+            let seams = border_seams(self.faces, &self.label, self.user_seams);
+            let reports = solve_charts(
+                self.positions,
+                self.faces,
+                &active,
+                &seams,
+                self.pins,
+                &plain,
+                &mut self.uv,
+                &mut self.duplicates,
+                self.face_group,
+            )?;
+            self.add_timings(&reports);
+            let mut next_active = Vec::new();
+            let mut refold = Vec::new();
+            for report in reports {
+                if self.options.no_flip() && folds_but_meets_bound(&report, &self.bound) {
+                    self.relabel(&report.faces);
+                    refold.extend_from_slice(&report.faces);
+                } else {
+                    self.judge(report, &mut next_active);
+                }
+            }
+            if !refold.is_empty() {
+                refold.sort_unstable();
+                let seams = border_seams(self.faces, &self.label, self.user_seams);
+                let reports = solve_charts(
+                    self.positions,
+                    self.faces,
+                    &refold,
+                    &seams,
+                    self.pins,
+                    self.options,
+                    &mut self.uv,
+                    &mut self.duplicates,
+                    self.face_group,
+                )?;
+                self.add_timings(&reports);
+                for report in reports {
+                    self.judge(report, &mut next_active);
+                }
+            }
+            next_active.sort_unstable();
+            active = next_active;
+        }
+        Ok(())
+    }
+
+    /// Gives the faces of one chart a fresh label of their own.
+    pub(super) fn relabel(&mut self, faces: &[u32]) -> u32 {
+        let chart = self.next_label;
+        self.next_label += 1;
+        for &f in faces {
+            self.label[f as usize] = chart;
+        }
+        chart
+    }
+
+    /// Keeps a chart that passes (or that no cut can mend), or splits it and
+    /// queues its faces for the next round.
+    pub(super) fn judge(&mut self, report: IslandReport, next_active: &mut Vec<u32>) {
+        // One label per chart: a chart found by the unwrap (the user's
+        // islands, in the first round) gets a fresh label.
+        let chart = self.relabel(&report.faces);
+        let passes = chart_passes(&report, &self.uv, self.faces, &self.bound);
+        // Only distortion, flips and overlap are mended by cutting; an island
+        // the core refused for its topology keeps its error.
+        let splittable = self.groups.several(&report.faces)
+            && matches!(report.error, None | Some(MeshError::NoFlipFreeMap { .. }) | Some(MeshError::CutFailed { .. }));
+        if passes || !splittable {
+            self.done.insert(chart, (report, passes));
+            return;
+        }
+        let second = split_by_normals(&report.faces, &self.normals, &self.areas, &self.neighbours, &self.label, &self.groups);
+        self.relabel(&second);
+        next_active.extend_from_slice(&report.faces);
+    }
+
+    /// Neighbouring passing charts whose merge has not been tried.
+    pub(super) fn untried_pairs(&self) -> usize {
+        let mut pairs = HashSet::new();
+        for (f, n) in self.neighbours.iter().enumerate() {
+            for g in n.iter().flatten() {
+                let (a, b) = (self.label[f], self.label[*g as usize]);
+                let passing = |l: u32| self.done.get(&l).is_some_and(|d| d.1);
+                if a < b && passing(a) && passing(b) && !self.refused.contains(&(a, b)) {
+                    pairs.insert((a, b));
+                }
+            }
+        }
+        pairs.len()
+    }
+
+    /// One round of merging: each passing chart proposes the neighbour it
+    /// shares the longest border with (among pairs not yet refused);
+    /// proposals that pair two charts not already paired are solved together
+    /// (one core call, islands in parallel), and a merged chart that passes
+    /// replaces its two halves.
+    pub(super) fn merge_round(&mut self) -> Result<usize, MeshError> {
+        let mut shared: HashMap<(u32, u32), f64> = HashMap::new();
+        for (f, face) in self.faces.iter().enumerate() {
+            let a = self.label[f];
+            for c in 0..3 {
+                if let Some(g) = self.neighbours[f][c] {
+                    let b = self.label[g as usize];
+                    if a < b {
+                        let len = length3(sub3(self.positions[face[c] as usize], self.positions[face[(c + 1) % 3] as usize]));
+                        *shared.entry((a, b)).or_default() += len;
+                    }
+                }
+            }
+        }
+        let passing = |l: &u32| self.done.get(l).is_some_and(|d| d.1);
+        let mut candidates: Vec<((u32, u32), f64)> =
+            shared.into_iter().filter(|(pair, _)| passing(&pair.0) && passing(&pair.1) && !self.refused.contains(pair)).collect();
+        // Longest border first; ties by label, so the pairing is reproducible.
+        candidates.sort_by(|x, y| y.1.partial_cmp(&x.1).unwrap().then(x.0.cmp(&y.0)));
+        let mut taken = HashSet::new();
+        let mut pairs = Vec::new();
+        for ((a, b), _) in candidates {
+            if !taken.contains(&a) && !taken.contains(&b) {
+                taken.insert(a);
+                taken.insert(b);
+                pairs.push((a, b));
+            }
+        }
+        if pairs.is_empty() {
+            return Ok(0);
+        }
+        // Trial labels: each pair shares its first chart's label.
+        let mut trial = self.label.clone();
+        let pair_of: HashMap<u32, u32> = pairs.iter().flat_map(|&(a, b)| [(a, a), (b, a)]).collect();
+        let mut active = Vec::new();
+        for (f, l) in trial.iter_mut().enumerate() {
+            if let Some(&to) = pair_of.get(l) {
+                *l = to;
+                active.push(f as u32);
+            }
+        }
+        let seams = border_seams(self.faces, &trial, self.user_seams);
+        let mut trial_uv = self.uv.clone();
+        // Merges are tried with plain ARAP++ only: a merged chart that folds
+        // is refused rather than paid for with the flip-free strategy.
+        let plain = self.options.clone().with_no_flip(false);
+        let reports =
+            solve_charts(self.positions, self.faces, &active, &seams, self.pins, &plain, &mut trial_uv, &mut Vec::new(), self.face_group)?;
+        self.add_timings(&reports);
+        let mut merged = 0;
+        for report in reports {
+            let first = report.faces[0] as usize;
+            let (a, b) = match pairs.iter().find(|&&(a, _)| a == trial[first]) {
+                Some(&p) => p,
+                None => continue,
+            };
+            // Two charts that touch only through a non-manifold edge come back
+            // as two islands: that is no merge.
+            let size = |l: u32| self.done.get(&l).map_or(0, |d| d.0.faces.len());
+            if report.faces.len() != size(a) + size(b) {
+                continue;
+            }
+            if chart_passes(&report, &trial_uv, self.faces, &self.bound) {
+                for &f in &report.faces {
+                    self.label[f as usize] = a;
+                    self.uv[f as usize] = trial_uv[f as usize];
+                }
+                self.done.remove(&b);
+                self.done.insert(a, (report, true));
+                merged += 1;
+            } else {
+                self.refused.insert((a, b));
+            }
+        }
+        Ok(merged)
+    }
+
+    /// Tries to dissolve every passing chart, smallest first, into the
+    /// passing charts around it: each of its polygons joins the neighbour it
+    /// is nearest to (over the chart's faces, from the shared border), and
+    /// the grown neighbours are solved together (plain ARAP++, as merges
+    /// are). The chart is gone when every grown neighbour still passes; a
+    /// neighbour that misses the bound is left out and the others take its
+    /// share (at most three tries); if none passes, each polygon joins the
+    /// neighbour whose mean normal it is closest to instead (two more tries,
+    /// [`Share`]); else nothing changes. Where no neighbour
+    /// can take a whole chart (a refused merge), several can each take a
+    /// part. Returns how many charts were dissolved.
+    ///
+    /// The next few charts in that order are tried in parallel on the same
+    /// state and accepted in order. A trial reads only its chart's
+    /// neighbourhood (the chart and the charts beside it) and accepting one
+    /// changes only its own, so a trial stays valid unless an accepted
+    /// chart before it in the batch has a neighbourhood that meets its own;
+    /// the first one that does is tried again in the next batch. Most trials
+    /// are refused and change nothing, so the charts are the same as trying
+    /// them one by one.
+    pub(super) fn absorb_round(&mut self) -> Result<usize, MeshError> {
+        use rayon::prelude::*;
+        let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
+        let mut order: Vec<(usize, u32, u32)> =
+            self.done.iter().filter(|(_, d)| d.1).map(|(&l, d)| (d.0.faces.len(), d.0.faces[0], l)).collect();
+        order.sort_unstable();
+        let plain = self.options.clone().with_no_flip(false);
+        let width = rayon::current_num_threads().max(1);
+        let mut absorbed = 0;
+        let mut next = 0;
+        while next < order.len() {
+            // (index in `order`, chart, its neighbourhood now).
+            let mut batch: Vec<(usize, u32, HashSet<u32>)> = Vec::new();
+            let mut k = next;
+            while k < order.len() && batch.len() < width {
+                let chart = order[k].2;
+                if passing(&self.done, chart) {
+                    batch.push((k, chart, self.neighbourhood(chart)));
+                }
+                k += 1;
+            }
+            next = k;
+            let this = &*self;
+            let outcomes: Vec<_> = batch.par_iter().map(|(_, chart, _)| this.absorb_chart(*chart, &plain)).collect();
+            let mut changed: HashSet<u32> = HashSet::new();
+            for ((at, chart, around), outcome) in batch.into_iter().zip(outcomes) {
+                if !around.is_disjoint(&changed) {
+                    next = at;
+                    break;
+                }
+                let (accepted, timings) = outcome?;
+                for t in &timings {
+                    let total = self.timings.total;
+                    self.timings.add(t);
+                    self.timings.total = total;
+                }
+                let Some((trial, reports, trial_uv)) = accepted else { continue };
+                for r in &reports {
+                    for &f in &r.faces {
+                        self.uv[f as usize] = trial_uv[f as usize];
+                    }
+                }
+                // Only the chart's own faces change label: the trial's other
+                // labels are the batch's state, which an earlier accepted
+                // chart may have changed outside this neighbourhood.
+                for &f in &self.done[&chart].0.faces {
+                    self.label[f as usize] = trial[f as usize];
+                }
+                self.done.remove(&chart);
+                for r in reports {
+                    let l = self.label[r.faces[0] as usize];
+                    self.done.insert(l, (r, true));
+                }
+                changed.extend(around);
+                absorbed += 1;
+            }
+        }
+        Ok(absorbed)
+    }
+
+    /// A chart's label and the labels of the charts beside it: all that an
+    /// absorb trial of it reads and all that accepting it changes.
+    pub(super) fn neighbourhood(&self, chart: u32) -> HashSet<u32> {
+        let mut around: HashSet<u32> = HashSet::from([chart]);
+        for &f in &self.done[&chart].0.faces {
+            for g in self.neighbours[f as usize].iter().flatten() {
+                around.insert(self.label[*g as usize]);
+            }
+        }
+        around
+    }
+
+    /// The tries of [`Search::absorb_round`] for one chart, on the state as
+    /// it is: the accepted trial's labels, reports and UVs, if one passed,
+    /// and the timings of every chart every try solved.
+    #[allow(clippy::type_complexity)] // private, one caller
+    pub(super) fn absorb_chart(
+        &self,
+        chart: u32,
+        plain: &Options,
+    ) -> Result<(Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>)>, Vec<Timings>), MeshError> {
+        let faces_of_chart = &self.done[&chart].0.faces;
+        let mut trials = Vec::new();
+        // Grown charts that passed in an earlier try, by their sorted faces:
+        // a neighbour whose share is the same in the next try is not solved
+        // again (a chart's solve depends on its faces alone).
+        let mut solved: HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)> = HashMap::new();
+        // Faces go to the nearest neighbour first; where no try of that
+        // passes, to the neighbour whose normals they are closest to, so the
+        // new borders run where the surface turns, as the split's do. Not
+        // where every neighbour missed the bound with its nearest faces, the
+        // most compact share it can get: on the six real models no such chart
+        // was dissolved by normals, and they were 6–62 % of the normals' work.
+        let mut every_neighbour_missed = false;
+        for share in [Share::Nearest, Share::Normals] {
+            if share == Share::Normals && every_neighbour_missed {
+                break;
+            }
+            // Neighbours allowed to take faces; one whose grown map misses
+            // the bound is left out of the next try.
+            let mut allowed: Option<HashSet<u32>> = None;
+            for _ in 0..share.tries() {
+                let Some(trial_result) = self.absorb_trial(chart, faces_of_chart, allowed.as_ref(), plain, &solved, share)? else { break };
+                let (trial, reports, trial_uv, failing, timings) = trial_result;
+                trials.extend(timings);
+                if failing.is_empty() {
+                    return Ok((Some((trial, reports, trial_uv)), trials));
+                }
+                let keep: HashSet<u32> = reports.iter().map(|r| trial[r.faces[0] as usize]).filter(|l| !failing.contains(l)).collect();
+                if keep.is_empty() {
+                    every_neighbour_missed = allowed.is_none();
+                    break;
+                }
+                for r in reports.iter().filter(|r| keep.contains(&trial[r.faces[0] as usize])) {
+                    let mut key = r.faces.clone();
+                    key.sort_unstable();
+                    let uv = r.faces.iter().map(|&f| trial_uv[f as usize]).collect();
+                    solved.insert(key, (r.clone(), uv));
+                }
+                allowed = Some(keep);
+            }
+        }
+        Ok((None, trials))
+    }
+
+    /// One try of [`Search::absorb_round`]: grows the passing neighbours of
+    /// `chart` (those in `allowed`, if given) over its faces and solves them.
+    /// Returns the trial labels, the grown charts' reports and UVs and the
+    /// labels of those that miss the bound, and the timings of the charts it
+    /// solved; `None` if the allowed neighbours cannot reach every face of
+    /// the chart. A grown chart found in `solved` is taken from there.
+    /// `share` says which neighbour each face joins.
+    #[allow(clippy::type_complexity)] // private, one caller
+    pub(super) fn absorb_trial(
+        &self,
+        chart: u32,
+        faces_of_chart: &[u32],
+        allowed: Option<&HashSet<u32>>,
+        plain: &Options,
+        solved: &HashMap<Vec<u32>, (IslandReport, Vec<[[f64; 2]; 3]>)>,
+        share: Share,
+    ) -> Result<Option<(Vec<u32>, Vec<IslandReport>, Vec<[[f64; 2]; 3]>, HashSet<u32>, Vec<Timings>)>, MeshError> {
+        let passing = |done: &HashMap<u32, (IslandReport, bool)>, l: u32| done.get(&l).is_some_and(|d| d.1);
+        let centroid = |f: u32| {
+            let [p, q, r] = self.faces[f as usize].map(|v| self.positions[v as usize]);
+            [(p[0] + q[0] + r[0]) / 3.0, (p[1] + q[1] + r[1]) / 3.0, (p[2] + q[2] + r[2]) / 3.0]
+        };
+        let takes = |l: u32| l != chart && passing(&self.done, l) && allowed.is_none_or(|a| a.contains(&l));
+        // Mean normal of every neighbour that may take faces (the proxy of
+        // Variational Shape Approximation, as in the split).
+        let mut proxy: HashMap<u32, [f64; 3]> = HashMap::new();
+        if share == Share::Normals {
+            for &f in faces_of_chart {
+                for g in self.neighbours[f as usize].iter().flatten() {
+                    let l = self.label[*g as usize];
+                    if takes(l) && !proxy.contains_key(&l) {
+                        let mut sum = [0.0; 3];
+                        // Summed in face order, so the proxy does not depend on hashing.
+                        for &h in &self.done[&l].0.faces {
+                            for k in 0..3 {
+                                sum[k] += self.areas[h as usize] * self.normals[h as usize][k];
+                            }
+                        }
+                        proxy.insert(l, unit3_or_z(sum));
+                    }
+                }
+            }
+        }
+        // Nearest: the distance over the chart from the shared border,
+        // centroid to centroid. Normals: the L^{2,1} cost a_f·|n_f − p|² of
+        // the face against the neighbour's proxy.
+        let key = |d: f64, from: u32, f: u32, l: u32| match share {
+            Share::Nearest => d + length3(sub3(centroid(f), centroid(from))),
+            Share::Normals => {
+                let e = sub3(self.normals[f as usize], proxy[&l]);
+                self.areas[f as usize] * dot3(e, e)
+            }
+        };
+        // A heap of (key bits, face, label): ties break by face, then label.
+        let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::new();
+        for &f in faces_of_chart {
+            for g in self.neighbours[f as usize].iter().flatten() {
+                let l = self.label[*g as usize];
+                if takes(l) {
+                    heap.push(Reverse((key(0.0, *g, f, l).to_bits(), f, l)));
+                }
+            }
+        }
+        let mut to: HashMap<u32, u32> = HashMap::with_capacity(faces_of_chart.len());
+        while let Some(Reverse((d, f, l))) = heap.pop() {
+            if to.contains_key(&f) {
+                continue;
+            }
+            for &m in self.groups.members(f) {
+                to.insert(m, l);
+            }
+            let d = f64::from_bits(d);
+            for &m in self.groups.members(f) {
+                for g in self.neighbours[m as usize].iter().flatten() {
+                    if self.label[*g as usize] == chart && !to.contains_key(g) {
+                        heap.push(Reverse((key(d, m, *g, l).to_bits(), *g, l)));
+                    }
+                }
+            }
+        }
+        if to.len() != faces_of_chart.len() {
+            return Ok(None);
+        }
+        let mut receivers: Vec<u32> = to.values().copied().collect();
+        receivers.sort_unstable();
+        receivers.dedup();
+        let mut trial = self.label.clone();
+        for (&f, &l) in &to {
+            trial[f as usize] = l;
+        }
+        let mut trial_uv = self.uv.clone();
+        let mut known = Vec::new();
+        let mut active: Vec<u32> = Vec::new();
+        for l in &receivers {
+            let mut grown: Vec<u32> =
+                self.done[l].0.faces.iter().copied().chain(to.iter().filter(|(_, &x)| x == *l).map(|(&f, _)| f)).collect();
+            grown.sort_unstable();
+            match solved.get(&grown) {
+                Some((report, uv)) => {
+                    for (&f, t) in report.faces.iter().zip(uv) {
+                        trial_uv[f as usize] = *t;
+                    }
+                    known.push(report.clone());
+                }
+                None => active.extend_from_slice(&grown),
+            }
+        }
+        active.sort_unstable();
+        let mut reports = if active.is_empty() {
+            Vec::new()
+        } else {
+            let seams = border_seams(self.faces, &trial, self.user_seams);
+            solve_charts(self.positions, self.faces, &active, &seams, self.pins, plain, &mut trial_uv, &mut Vec::new(), self.face_group)?
+        };
+        let timings: Vec<Timings> = reports.iter().map(|r| r.timings).collect();
+        reports.extend(known);
+        let grown = |l: u32| self.done[&l].0.faces.len() + to.values().filter(|&&x| x == l).count();
+        let mut failing = HashSet::new();
+        let mut seen = HashSet::new();
+        for r in &reports {
+            let l = trial[r.faces[0] as usize];
+            // A grown chart that comes back in pieces is no grown chart.
+            if !seen.insert(l) || r.faces.len() != grown(l) || !chart_passes(r, &trial_uv, self.faces, &self.bound) {
+                failing.insert(l);
+            }
+        }
+        if reports.len() != receivers.len() && failing.is_empty() {
+            failing.extend(receivers.iter().copied());
+        }
+        Ok(Some((trial, reports, trial_uv, failing, timings)))
+    }
+}
