@@ -342,32 +342,10 @@ def _metrics(d: dict) -> Metrics:
     return d  # type: ignore[return-value]  # the native dicts have exactly these keys
 
 
-def _island_crossings(faces: np.ndarray, native: dict) -> list[int]:
-    """Boundary crossings of every island of a native result, from one overlap search over the map."""
-    face_island, _, found, _ = _arappp.overlaps(
-        int(faces.max()) + 1 if faces.size else 0, faces, np.ascontiguousarray(native["uv"], dtype=np.float64)
-    )
-    crossings = {}
-    for uv_island, count, _ in found:
-        crossings[uv_island] = count
-    if not crossings:
-        return [0] * len(native["islands"])
-    return [
-        sum(crossings.get(int(k), 0) for k in np.unique(face_island[i["faces"]])) if i["error"] is None else 0
-        for i in native["islands"]
-    ]
-
-
-def _result(native: dict, faces: np.ndarray | None = None) -> Unwrap:
-    # The core counts the crossings of islands it solved as they came (on their own boundary loops);
-    # for the others (cut by the core, pinned, laid out after the solve) the whole map is searched.
-    counted = [i.get("overlaps") for i in native["islands"] if i["error"] is None]
-    if faces is None:
-        crossings = [0] * len(native["islands"])
-    elif all(c is not None for c in counted):
-        crossings = [0 if i["error"] is not None else int(i["overlaps"]) for i in native["islands"]]
-    else:
-        crossings = _island_crossings(faces, native)
+def _result(native: dict) -> Unwrap:
+    # The core counts every island's crossings (on its own boundary loops, or on the final map); a failed
+    # island, and the one-disk baselines, which report none, have 0.
+    crossings = [int(i.get("overlaps") or 0) if i["error"] is None else 0 for i in native["islands"]]
     islands = [
         IslandReport(
             faces=i["faces"],
@@ -610,14 +588,14 @@ def unwrap(
         face_island=_id_table(face_island, "face_island"),
     )
     if not auto_seams:
-        return _check_island_errors(_result(native, f), on_island_error)
+        return _check_island_errors(_result(native), on_island_error)
     charts = Charts(
         face_chart=native["face_chart"],
         seams=native["chart_seams"],
         seam_length=float(native["seam_length"]),
         over_bound=int(native["charts_over_bound"]),
     )
-    return _check_island_errors(dataclasses.replace(_result(native, f), charts=charts), on_island_error)
+    return _check_island_errors(dataclasses.replace(_result(native), charts=charts), on_island_error)
 
 
 # Read from the signature once, so a caller that wraps ``unwrap`` (a test counting calls) does not change them.

@@ -72,10 +72,9 @@ pub struct IslandReport {
     /// Empty for every other island.
     pub duplicate_of: Vec<u32>,
     /// Crossings of the island's UV boundary (as [`crate::overlaps`] counts
-    /// them), counted on its own boundary loops for an island solved as it
-    /// came, without pins; `None` for the others (cut by the core, pinned,
-    /// failed, or moved after the solve), whose count a caller takes from
-    /// the final map with [`crate::overlaps`].
+    /// them): on its own boundary loops for an island solved as it came,
+    /// without pins, and on the final map for the others (cut by the core,
+    /// pinned, moved after the solve). `None` only for an island that failed.
     pub overlaps: Option<usize>,
 }
 
@@ -244,6 +243,8 @@ fn assemble_measured(
     start: Instant,
     whole: Option<Metrics>,
 ) -> Result<Unwrap, MeshError> {
+    let mut islands = islands;
+    count_overlaps_on_the_map(faces, &corner_uv, &mut islands)?;
     let ok = || islands.iter().filter(|r| r.error.is_none());
     let ok_faces = ok().map(|r| r.faces.len()).sum::<usize>();
     // No face unwrapped: no figure at all, rather than zeros that read as a perfect map.
@@ -263,6 +264,27 @@ fn assemble_measured(
     let history = largest.map(|r| r.history.clone()).unwrap_or_default();
     timings.total = start.elapsed().as_secs_f64();
     Ok(Unwrap { corner_uv, metrics, unwrapped_faces: ok_faces, duplicate_faces, history, islands, timings })
+}
+
+/// The crossings of every island that worked and was not counted on its own boundary loops (cut by the
+/// core, pinned, scaled or laid out after its solve), from one search over the whole final map: the sum of
+/// the crossings of the UV islands its faces lie in. So every island that worked leaves the core counted.
+fn count_overlaps_on_the_map(faces: &[[u32; 3]], corner_uv: &[[[f64; 2]; 3]], islands: &mut [IslandReport]) -> Result<(), MeshError> {
+    if !islands.iter().any(|r| r.error.is_none() && r.overlaps.is_none()) {
+        return Ok(());
+    }
+    let found = crate::analysis::overlap::overlaps(faces, corner_uv)?;
+    let mut crossings = vec![0usize; found.islands.count];
+    for o in &found.overlapping {
+        crossings[o.island] = o.crossings;
+    }
+    for r in islands.iter_mut().filter(|r| r.error.is_none() && r.overlaps.is_none()) {
+        let mut uv_islands: Vec<usize> = r.faces.iter().map(|&f| found.islands.face_island[f as usize] as usize).collect();
+        uv_islands.sort_unstable();
+        uv_islands.dedup();
+        r.overlaps = Some(uv_islands.iter().map(|&k| crossings[k]).sum());
+    }
+    Ok(())
 }
 
 /// A piece of the input to unwrap on its own.
