@@ -183,22 +183,26 @@ fn an_islands_own_crossing_count_is_the_whole_maps() {
     let offset = positions.len() as u32;
     positions.extend(flat.positions.iter().map(|p| [p[0] + 10.0, p[1], p[2]]));
     faces.extend(flat.faces.iter().map(|f| f.map(|v| v + offset)));
+    // Every island that worked leaves the core counted: on its own boundary loops when it was solved as it
+    // came, on the final map when it was pinned or cut by the core; either way the count is the search's.
+    let each_island_is_counted = |r: &arappp_core::pipeline::unwrap::Unwrap| {
+        let mut crossed = 0;
+        for island in &r.islands {
+            let f: Vec<[u32; 3]> = island.faces.iter().map(|&i| faces[i as usize]).collect();
+            let t: Vec<[[f64; 2]; 3]> = island.faces.iter().map(|&i| r.corner_uv[i as usize]).collect();
+            let found: usize = overlaps(&f, &t).unwrap().overlapping.iter().map(|o| o.crossings).sum();
+            assert_eq!(island.overlaps, Some(found), "{} faces, pins {}, cut {}", island.faces.len(), island.pins, island.auto_seams.len());
+            crossed += found;
+        }
+        crossed
+    };
     let r = arappp_core::unwrap(&positions, &faces, &seams, &[], &product_options()).unwrap();
     assert_eq!(r.islands.len(), 2);
-    let mut crossed = 0;
-    for island in &r.islands {
-        let f: Vec<[u32; 3]> = island.faces.iter().map(|&i| faces[i as usize]).collect();
-        let t: Vec<[[f64; 2]; 3]> = island.faces.iter().map(|&i| r.corner_uv[i as usize]).collect();
-        let found: usize = overlaps(&f, &t).unwrap().overlapping.iter().map(|o| o.crossings).sum();
-        assert_eq!(island.overlaps, Some(found));
-        crossed += found;
-    }
-    assert!(crossed > 0, "the four-legged body's map should land on itself");
-
+    assert!(each_island_is_counted(&r) > 0, "the four-legged body's map should land on itself");
     let pinned = arappp_core::unwrap(&positions, &faces, &seams, &[(offset, [0.0, 0.0])], &product_options()).unwrap();
-    let of = |u: &arappp_core::pipeline::unwrap::Unwrap, face: u32| u.islands.iter().find(|i| i.faces.contains(&face)).unwrap().overlaps;
-    assert_eq!(of(&pinned, faces.len() as u32 - 1), None, "a pinned island is counted on the final map");
-    assert!(of(&pinned, 0).is_some());
+    assert!(pinned.islands.iter().any(|i| i.pins > 0));
+    each_island_is_counted(&pinned);
     let cut = arappp_core::unwrap(&positions, &faces, &[], &[], &product_options().with_auto_cut(true)).unwrap();
-    assert!(cut.islands.iter().filter(|i| i.faces.contains(&0) || !i.auto_seams.is_empty()).all(|i| i.overlaps.is_none()));
+    assert!(cut.islands.iter().any(|i| !i.auto_seams.is_empty()));
+    each_island_is_counted(&cut);
 }
