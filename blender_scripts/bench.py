@@ -3,7 +3,8 @@
 speed on every shared mesh (../shared/meshes and ../shared/meshes/real) against Blender's unwraps.
 
     .venv/bin/python blender_scripts/bench.py [--sizes 10000 30000 ...] [--limit 120] [--out out/bench]
-                                              [--tables heightfield real] [--meshes cow homer ...]
+                                              [--tables heightfield real library] [--meshes cow homer ...]
+                                              [--library-quick]
 
 One single-island height field (mesh_sets.heightfield, three bumps) at each size. Every (method, size)
 runs in its own worker process, so each peak memory is its own: the worker resets the kernel's peak-RSS
@@ -13,6 +14,8 @@ The second table (``real``) runs one worker process per shared mesh; in it, ``ar
 defaults (closed meshes with ``auto_cut=True``, or their seam file), then Blender's ANGLE_BASED, CONFORMAL
 and MINIMUM_STRETCH on the same cut (the automatic cut's edges marked as seams), one run each, so every
 ratio compares times measured in the same process. The per-stage seconds are ``result.timings``.
+The third table (``library``, bench_library.py) is files per minute of a library run with persistent workers
+against one Blender process per file, and on Ray.
 Writes bench.md, bench.json and bench.png (log-log) to --out. Benchmarks only: nothing here asserts a time.
 """
 
@@ -296,7 +299,10 @@ def main(argv=None):
     ap.add_argument("--methods", nargs="*", default=list(METHODS))
     ap.add_argument("--limit", type=float, default=120.0, help="skip a method predicted to take longer (s)")
     ap.add_argument("--out", default=str(HERE.parent / "out" / "bench"))
-    ap.add_argument("--tables", nargs="*", default=["heightfield", "real"], choices=["heightfield", "real"])
+    ap.add_argument("--tables", nargs="*", default=["heightfield", "real", "library"],
+                    choices=["heightfield", "real", "library"])
+    ap.add_argument("--library-quick", action="store_true",
+                    help="the library table on a dozen small generated files (well under a minute)")
     ap.add_argument("--meshes", nargs="*", help="shared meshes of the second table, by name prefix")
     ap.add_argument("--real-worker", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -340,8 +346,23 @@ def main(argv=None):
         names = [n for n, _ in real_meshes() if not args.meshes or any(n.startswith(p) for p in args.meshes)]
         print("bench: {} shared meshes against Blender's unwraps".format(len(names)), flush=True)
         real = run_real(names, timeout=20 * args.limit)
+    library = None
+    if "library" in args.tables:
+        import bench_library
+        print("bench: a library run, persistent workers against one process per file", flush=True)
+        library = bench_library.run(out, quick=args.library_quick)
     out.mkdir(parents=True, exist_ok=True)
-    report(results, args, out, load, real)
+    if results or real:
+        report(results, args, out, load, real)
+    if library is not None:
+        import bench_library
+        lines = bench_library.report_lines(library)
+        md = out / "bench.md"
+        head = md.read_text() if (results or real) and md.exists() else "# Benchmark: ARAP++\n\n"
+        md.write_text(head.rstrip("\n") + "\n\n" + "\n".join(lines) + "\n")
+        (out / "bench_library.json").write_text(json.dumps(library, indent=1))
+        print()
+        print("\n".join(lines))
     return 0
 
 

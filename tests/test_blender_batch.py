@@ -138,7 +138,8 @@ def test_folder_with_worker_pool(tmp_path):
     for r in recs:
         assert "error" not in r, r
         assert r["finite"] and r["failed_islands"] == []
-    assert sorted(p.name for p in out.iterdir()) == ["nefertiti.obj", "pig.obj"]
+    # The outputs, and the library run's manifest (tests/test_blender_library.py).
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.jsonl", "nefertiti.obj", "pig.obj"]
 
 
 # ---- exit status, stdout and errors --------------------------------------------------------------

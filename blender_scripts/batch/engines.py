@@ -123,6 +123,7 @@ class Scheduler:
     def finish(self, job, record, worker):
         with self.lock:
             self.out -= 1
+            record["path"] = job["path"]
             if self.deaths[job["path"]]:
                 record["worker_deaths"] = list(self.deaths[job["path"]])
             self.records[job["path"]] = record
@@ -447,7 +448,8 @@ def run_library(inp, out, args):
     seconds = time.monotonic() - t0
     records = [sched.records[j["path"]] for j in todo if j["path"] in sched.records]
     for job, rec in done:
-        records.append(dict(input=job["input"], output=job["output"], skipped="done in an earlier run", failure=None,
+        records.append(dict(path=job["path"], input=job["input"], output=job["output"],
+                            skipped="done in an earlier run", failure=None,
                             islands=rec.get("islands"), **(rec.get("metrics") or {})))
     records.sort(key=lambda r: r["input"])
     left = len(todo) - len(sched.records)

@@ -133,12 +133,14 @@ def _import_mesh(path):
         # Identity axes, so file coordinates, vertex order and the exported OBJ all agree.
         bpy.ops.wm.obj_import(filepath=str(path), forward_axis='Y', up_axis='Z')
         file_positions = obj_positions(path)
+        check_finite(file_positions)
     elif ext == ".ply":
         bpy.ops.wm.ply_import(filepath=str(path), forward_axis='Y', up_axis='Z')
     elif ext in (".gltf", ".glb"):
         bpy.ops.import_scene.gltf(filepath=str(path))
     elif ext == ".off":
         verts, faces = read_off(path)
+        check_finite(verts)  # before Mesh.validate, which would zero them
         me = bpy.data.meshes.new(path.stem)
         me.from_pydata(verts, [], faces)
         me.validate()
@@ -151,6 +153,17 @@ def _import_mesh(path):
     if not objs or not any(len(ob.data.polygons) for ob in objs):
         raise BatchError("no mesh with faces in it")
     return objs, file_positions
+
+
+def check_finite(positions):
+    """Refuse a file with a NaN or infinite coordinate, which Blender's OBJ importer and ``Mesh.validate``
+    turn into 0 (a made-up vertex instead of an error); for the other formats the solver names it."""
+    if positions is None:
+        return
+    for i, p in enumerate(positions):
+        if not all(math.isfinite(c) for c in p):
+            raise BatchError("vertex {} has a non-finite coordinate ({}) in the file".format(
+                i, ", ".join(repr(float(c)) for c in p)))
 
 
 def read_selection_seams(path):

@@ -28,12 +28,18 @@ def json_safe(obj):
 def print_table(records, stream):
     cols = ("input", "faces", "islands", "failed", "angle", "area", "l2_stretch", "flipped", "seconds")
     rows = []
+    fmt = lambda x: "-" if x is None else ("{:.4g}".format(x) if isinstance(x, float) else str(x))  # noqa: E731
     for r in records:
+        # A library's files by their path in it, so two "chair.obj" in two folders stay apart.
+        name = r.get("path") or Path(r["input"]).name
         if "error" in r:
-            rows.append((Path(r["input"]).name, "-", "-", "-", "-", "-", "-", "-", "error: " + r["error"]))
+            rows.append((name, "-", "-", "-", "-", "-", "-", "-", "error: " + r["error"]))
             continue
-        fmt = lambda x: "-" if x is None else ("{:.4g}".format(x) if isinstance(x, float) else str(x))  # noqa: E731
-        rows.append((Path(r["input"]).name, fmt(r["faces"]), fmt(r["islands"]), str(len(r["failed_islands"])),
+        if r.get("skipped"):
+            rows.append((name, fmt(r.get("faces")), fmt(r.get("islands")), "-", fmt(r.get("angle")),
+                         fmt(r.get("area")), fmt(r.get("l2_stretch")), fmt(r.get("flipped")), "skipped: " + r["skipped"]))
+            continue
+        rows.append((name, fmt(r["faces"]), fmt(r["islands"]), str(len(r["failed_islands"])),
                      fmt(r["angle"]), fmt(r["area"]), fmt(r["l2_stretch"]), fmt(r["flipped"]),
                      "{:.2f}".format(r["unwrap_seconds"])))
     widths = [max(len(c), *(len(row[i]) for row in rows)) for i, c in enumerate(cols)]
@@ -41,7 +47,7 @@ def print_table(records, stream):
     for row in rows:
         print("  ".join(v.ljust(w) for v, w in zip(row, widths)), file=stream)
     for r in records:
-        name = Path(r["input"]).name
+        name = r.get("path") or Path(r["input"]).name
         for f in r.get("failed_islands", []):
             if f.get("old_uvs_kept", True):
                 what = "kept old UVs of {} faces".format(f["faces"])
