@@ -319,20 +319,23 @@ def ray_runtime_env():
     return dict(working_dir=str(REPO), excludes=excludes, env_vars=dict(PYTHONPATH="blender_scripts"))
 
 
-def run_ray(sched, args, status_dir, stop_event):
+def run_ray(sched, args, status_dir, stop_event, on_started=lambda: None):
     try:
         import ray
     except ImportError as ex:
         raise BatchError("--engine ray needs Ray, which is not installed ({}): pip install ray, or use the "
                          "default --engine local".format(ex)) from None
     from .worker import Worker
+    import logging
     started_here = not ray.is_initialized()
     if started_here:
-        kw = dict(runtime_env=ray_runtime_env(), log_to_driver=False)
+        # The workers' Blender output stays in Ray's logs; the driver's stderr is the progress and the summary.
+        kw = dict(runtime_env=ray_runtime_env(), log_to_driver=False, logging_level=logging.ERROR)
         if args.address:
             ray.init(address=args.address, **kw)
         else:
             ray.init(num_cpus=args.jobs or default_jobs(), include_dashboard=False, **kw)
+    on_started()  # ray.init installs its own SIGTERM handler; the run's goes back on top
     n = args.jobs or (int(ray.cluster_resources().get("CPU", 1)) if args.address else default_jobs())
     remote = ray.remote(num_cpus=1, max_restarts=0)(Worker)
     generation = collections.Counter()
@@ -432,11 +435,15 @@ def run_library(inp, out, args):
         stop_event.set()
         sched.stop()
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+
+    def handle_signals():
+        for s in previous:
+            signal.signal(s, on_signal)
     log_dir = Path(tempfile.mkdtemp(prefix="unwrap-workers-"))
     t0 = time.monotonic()
     try:
         if args.engine == "ray":
-            workers = run_ray(sched, args, args.status_dir, stop_event)
+            workers = run_ray(sched, args, args.status_dir, stop_event, handle_signals)
         else:
             workers = run_local(sched, args, args.status_dir, log_dir, stop_event)
     finally:
