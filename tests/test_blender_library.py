@@ -51,6 +51,14 @@ def manifest(out):
     return [json.loads(l) for l in (Path(out) / "manifest.jsonl").read_text().splitlines() if l.strip()]
 
 
+def finished_lines(out):
+    """Whole lines in the manifest so far (it is being appended to)."""
+    try:
+        return (Path(out) / "manifest.jsonl").read_bytes().count(b"\n")
+    except FileNotFoundError:
+        return 0
+
+
 def by_path(records):
     return {r["path"]: r for r in records}
 
@@ -297,7 +305,7 @@ def test_sigterm_stops_cleanly_and_the_next_run_resumes(tmp_path, engine):
     proc = subprocess.Popen(command(lib, out, "--jobs", "1", "--no-progress", engine=engine),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env_for(tmp_path))
     try:
-        wait_for(lambda: (out / "manifest.jsonl").exists() and len(manifest(out)) >= 2, 240, "two finished files")
+        wait_for(lambda: finished_lines(out) >= 2, 240, "two finished files")
         proc.send_signal(signal.SIGTERM)
         _stdout, stderr = proc.communicate(timeout=120)
     finally:

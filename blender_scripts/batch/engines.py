@@ -24,7 +24,7 @@ from pathlib import Path
 from . import MESH_EXTS, REPO, SCRIPTS_DIR, BatchError
 from .fileio import remove_partial
 from .manifest import Manifest, file_hash, is_finished, manifest_record
-from .report import Progress, summary_line
+from .report import Progress, json_safe, summary_line
 
 # The options of one file's run (``job.run_one``'s ``args``), taken from the command line.
 RUN_OPTIONS = ("addon_source", "no_seam_file", "seams_from_uv", "weights", "fitting", "initial_map", "iterations",
@@ -121,6 +121,7 @@ class Scheduler:
             return job
 
     def finish(self, job, record, worker):
+        record = json_safe(record)  # a Ray actor's record comes as objects, not as strict JSON
         with self.lock:
             self.out -= 1
             record["path"] = job["path"]

@@ -110,7 +110,8 @@ def manifest_record(job, record, attempts, worker):
         islands=record.get("islands"), charts=record.get("charts"),
         failed_islands=len(record.get("failed_islands") or []), metrics=metrics,
         seconds=dict(phases, total=record.get("seconds")), unwrap_phases=record.get("unwrap_phases"),
-        worker=worker, attempts=attempts, written=record.get("written", False),
+        worker=worker, host=(record.get("worker") or {}).get("host"), pid=(record.get("worker") or {}).get("pid"),
+        attempts=attempts, written=record.get("written", False),
         finished=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     )
 
