@@ -114,8 +114,10 @@ compare: deps develop
 	$(PY) blender_scripts/compare.py --out $(OUT)/compare
 
 # Seconds and peak memory from 10k to 1M faces, one process per cell, then every shared mesh against
-# Blender's unwraps on the same cut with per-stage seconds: out/bench/bench.md + bench.png.
-# BENCH_ARGS passes options, e.g. BENCH_ARGS="--sizes 10000 100000 --limit 60" or "--tables real".
+# Blender's unwraps on the same cut with per-stage seconds, then files per minute of a library run
+# (persistent workers against one process per file, and Ray): out/bench/bench.md + bench.png.
+# BENCH_ARGS passes options, e.g. BENCH_ARGS="--sizes 10000 100000 --limit 60", "--tables real" or
+# "--tables library --library-quick" (the library table on 7 small generated files, well under a minute).
 BENCH_ARGS ?=
 bench: deps develop
 	$(PY) blender_scripts/bench.py --out $(OUT)/bench $(BENCH_ARGS)

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 """Files per minute of a library run (``unwrap.py LIBRARY/ OUT/ --auto-seams``) with persistent workers
-against one Blender process per file, and on Ray: ``bench.py --tables library`` (``--library-quick``
-for the small generated library CI can run).
+against one Blender process per file, and on Ray: ``bench.py --tables library`` (``--library-quick``:
+7 small generated files, three of the runs, in well under a minute, for CI).
 
 The library: every shared mesh (../shared/meshes, with real/), when present, and generated ones (height
 fields of several sizes, and closed spheres and cubes), at least 40 files. Each run is the whole command
@@ -22,13 +22,13 @@ sys.path.insert(0, str(HERE.parent / "tests"))
 
 SHARED_MESHES = HERE.parent.parent / "shared" / "meshes"
 
-# (label, engine, workers, extra flags); the first is the baseline of the ratios.
+# (label, engine, workers, extra flags, in the quick form too); the first is the baseline of the ratios.
 RUNS = (
-    ("one process per file", "local", 1, ["--max-files-per-worker", "1"]),
-    ("one process per file", "local", 2, ["--max-files-per-worker", "1"]),
-    ("persistent workers", "local", 1, []),
-    ("persistent workers", "local", 2, []),
-    ("Ray actors (local Ray)", "ray", 2, []),
+    ("one process per file", "local", 1, ["--max-files-per-worker", "1"], True),
+    ("one process per file", "local", 2, ["--max-files-per-worker", "1"], False),
+    ("persistent workers", "local", 1, [], True),
+    ("persistent workers", "local", 2, [], True),
+    ("Ray actors (local Ray)", "ray", 2, [], False),
 )
 
 
@@ -52,7 +52,7 @@ def make_library(root, quick):
                     n += 1
     gen = root / "generated"
     gen.mkdir(exist_ok=True)
-    sizes = (6, 8, 10, 12) if quick else (8, 12, 16, 20, 24, 32, 40, 48, 56, 64, 80, 96)
+    sizes = (6, 8, 10) if quick else (8, 12, 16, 20, 24, 32, 40, 48, 56, 64, 80, 96)
     for k, s in enumerate(sizes):
         write_obj(gen / "bump{:02d}.obj".format(k), *ct.height_field(s, s, seed=k))
         n += 1
@@ -99,7 +99,9 @@ def run(out_dir, quick=False):
         have_ray = False
     rows = []
     base = None
-    for label, engine, workers, extra in RUNS:
+    for label, engine, workers, extra, in_quick in RUNS:
+        if quick and not in_quick:
+            continue
         if engine == "ray" and not have_ray:
             rows.append(dict(label=label, engine=engine, workers=workers, skipped="ray is not installed"))
             continue

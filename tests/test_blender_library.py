@@ -321,3 +321,16 @@ def test_sigterm_stops_cleanly_and_the_next_run_resumes(tmp_path, engine):
     recs = json.loads(again.stdout)
     assert sum(1 for r in recs if r.get("skipped")) == len(first)
     assert sorted(by_path(manifest(out))) == names
+
+
+def test_a_file_over_the_timeout_stops_its_worker_and_fails_alone(tmp_path):
+    lib, out = tmp_path / "lib", tmp_path / "out"
+    write_obj(lib / "big.obj", *grid(150))
+    write_obj(lib / "small.obj", *grid(4))
+    proc = run(tmp_path, lib, out, "--jobs", "1", "--timeout", "0.5")
+    assert proc.returncode == 1, proc.stderr[-3000:]
+    recs = by_path(manifest(out))
+    assert recs["small.obj"]["status"] == "done"
+    assert recs["big.obj"]["status"] == "failed" and recs["big.obj"]["attempts"] == 1
+    assert recs["big.obj"]["reason"].startswith("timed out after 0.5 s"), recs["big.obj"]
+    assert not (out / "big.obj").exists() and no_partials(out) == []

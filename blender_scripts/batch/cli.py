@@ -110,7 +110,7 @@ def parse_args(argv):
                           "process)")
     lib.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     ap.add_argument("--worker", help=argparse.SUPPRESS)  # the local engine's child process: its worker id
-    ap.add_argument("--status-dir", help=argparse.SUPPRESS)
+    lib.add_argument("--status-dir", help="each worker keeps DIR/<worker id>.json: its pid, host and current file")
     args = ap.parse_args(argv)
     if args.worker is None and (args.input is None or args.output is None):
         ap.error("IN and OUT are required")
