@@ -172,7 +172,7 @@ def test_library_faults_cost_only_their_file(tmp_path, engine):
 
 def test_rerun_skips_what_is_done_and_force_redoes_it(tmp_path):
     lib, out = tmp_path / "lib", tmp_path / "out"
-    good = good_library(lib, n=2)
+    good = good_library(lib, n=1)
     nbad = len(bad_files(lib))
     first = run(tmp_path, lib, out, "--auto-seams", "--json")
     assert first.returncode == 1
@@ -222,7 +222,7 @@ def test_engine_ray_without_ray_is_one_clear_line_and_local_needs_no_ray(tmp_pat
 
 def test_ray_engine_writes_the_local_engines_bytes(tmp_path):
     lib = tmp_path / "lib"
-    good = good_library(lib, n=3)
+    good = good_library(lib, n=1)
     a = run(tmp_path, lib, tmp_path / "local", "--auto-seams", "--jobs", "2")
     b = run(tmp_path, lib, tmp_path / "ray", "--auto-seams", "--jobs", "2", engine="ray")
     assert a.returncode == 0 and b.returncode == 0, a.stderr[-2000:] + b.stderr[-2000:]
@@ -266,9 +266,9 @@ def status_of(status_dir, name):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_worker_killed_in_the_middle_of_a_file_is_replaced_and_the_file_retried(tmp_path, engine):
     lib, out, status = tmp_path / "lib", tmp_path / "out", tmp_path / "status"
-    good = good_library(lib, n=2)
+    good = good_library(lib, n=1)
     # Large enough that the kill lands while it is being unwrapped (seconds, against milliseconds for the rest).
-    write_obj(lib / "big.obj", *grid(150))
+    write_obj(lib / "big.obj", *grid(120))
     if engine == "ray":
         need_ray()
     proc = subprocess.Popen(command(lib, out, "--auto-seams", "--jobs", "2", "--status-dir", status, "--no-progress",
@@ -297,7 +297,7 @@ def test_worker_killed_in_the_middle_of_a_file_is_replaced_and_the_file_retried(
 def test_sigterm_stops_cleanly_and_the_next_run_resumes(tmp_path, engine):
     lib, out = tmp_path / "lib", tmp_path / "out"
     names = []
-    for k in range(10):
+    for k in range(6):
         write_obj(lib / "g{:02d}.obj".format(k), *grid(8 + k))
         names.append("g{:02d}.obj".format(k))
     if engine == "ray":

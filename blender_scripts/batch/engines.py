@@ -122,6 +122,8 @@ class Scheduler:
 
     def finish(self, job, record, worker):
         record = json_safe(record)  # a Ray actor's record comes as objects, not as strict JSON
+        if "error" in record:  # the scheduler's own records (a dead worker, an unreadable file)
+            record.setdefault("failure", record["error"])
         with self.lock:
             self.out -= 1
             record["path"] = job["path"]
@@ -367,7 +369,7 @@ def run_ray(sched, args, status_dir, stop_event, on_started=lambda: None):
                 i, job, _t = out.pop(ref)
                 wid = actors[i][0]
                 try:
-                    sched.finish(job, ray.get(ref), wid)
+                    record = ray.get(ref)
                 except ray.exceptions.RayActorError as ex:
                     reason = ("timed out after {:g} s (the worker was stopped)".format(args.timeout) if i in timed_out
                               else "the Ray worker died: {}".format(_first_line(ex)))
@@ -375,6 +377,11 @@ def run_ray(sched, args, status_dir, stop_event, on_started=lambda: None):
                     timed_out.discard(i)
                     ray.kill(actors[i][1])
                     new_actor(i)
+                except ray.exceptions.RayError as ex:  # the task itself failed: that file, not the worker
+                    sched.finish(job, dict(input=job["input"], output=job["output"],
+                                           error="the Ray task failed: {}".format(_first_line(ex))), wid)
+                else:
+                    sched.finish(job, record, wid)
             if args.timeout:
                 now = time.monotonic()
                 for ref, (i, job, t) in out.items():
