@@ -89,6 +89,7 @@ def run(out_dir, quick=False):
     """Every run of RUNS on one library; returns the rows for ``report_lines``."""
     import shutil
     out_dir = Path(out_dir)
+    load = os.getloadavg()[0]
     lib = out_dir / "library"
     shutil.rmtree(lib, ignore_errors=True)
     files = make_library(lib, quick)
@@ -119,7 +120,7 @@ def run(out_dir, quick=False):
             label, engine, workers, r["seconds"], 60 * r["files"] / r["seconds"], r["done"], len(r["failed"])),
             flush=True)
         rows.append(r)
-    return dict(files=files, quick=quick, rows=rows, cpus=os.cpu_count(), load=os.getloadavg()[0])
+    return dict(files=files, quick=quick, rows=rows, cpus=os.cpu_count(), load=load, load_end=os.getloadavg()[0])
 
 
 def report_lines(result):
@@ -131,10 +132,10 @@ def report_lines(result):
     lines = ["## Libraries: files per minute ({})".format("quick, generated files only" if result["quick"] else
                                                           "shared, real/ and generated files"), "",
              "`unwrap.py LIBRARY/ OUT/ --auto-seams --force --jobs N` on {} files ({} cores, load average {:.1f} "
-             "at the start), each run a fresh command timed start to exit, worker start-up included. One process "
+             "at the start, {:.1f} at the end), each run a fresh command timed start to exit, worker start-up included. One process "
              "per file is `--max-files-per-worker 1`, what the batch script did before persistent workers. "
              "Outputs are compared byte for byte with the first row's.".format(
-                 result["files"], result["cpus"], result["load"]), "",
+                 result["files"], result["cpus"], result["load"], result.get("load_end", result["load"])), "",
              "| run | engine | workers | seconds | files/min | × first row | done | failed | same bytes |",
              "|---|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:

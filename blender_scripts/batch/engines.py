@@ -166,10 +166,6 @@ class Scheduler:
             self.stopped = True
             self.lock.notify_all()
 
-    def finished(self):
-        with self.lock:
-            return not self.pending and self.out == 0
-
 
 # ---- the local engine ------------------------------------------------------------------------------
 
