@@ -194,9 +194,8 @@ class LocalSlot(threading.Thread):
         self.proc = None
         self.generation = 0
         self.worker_id = None
-        self.current = None
-        self.started = 0.0
-        self.timed_out = False
+        self.running = None  # (job, start time) while the worker has a file
+        self.timed_out = None  # the job the timeout stopped the worker for
         self.halt = False
         self.files = 0  # files the current worker process has answered
 
@@ -215,8 +214,8 @@ class LocalSlot(threading.Thread):
             self.proc = None
             raise BatchError("a worker could not start: {}".format(self.death_reason(code)))
 
-    def death_reason(self, code):
-        if self.timed_out:
+    def death_reason(self, code, job=None):
+        if job is not None and self.timed_out is job:
             return "timed out after {:g} s (the worker was stopped)".format(self.args.timeout)
         why = ("the worker was killed by signal {}".format(-code) if code < 0
                else "the worker exited with status {}".format(code))
@@ -238,16 +237,14 @@ class LocalSlot(threading.Thread):
                 self.sched.died(job, None, str(ex), retry=False)
                 self.sched.abort(str(ex))
                 break
-            self.timed_out = False
-            self.started = time.monotonic()
-            self.current = job
+            self.running = (job, time.monotonic())
             try:
                 self.proc.stdin.write(json.dumps(job) + "\n")
                 self.proc.stdin.flush()
                 line = self.proc.stdout.readline()
             except (BrokenPipeError, OSError, ValueError):
                 line = ""
-            self.current = None
+            self.running = None
             if line:
                 self.sched.finish(job, json.loads(line), self.worker_id)
                 self.files += 1
@@ -257,7 +254,8 @@ class LocalSlot(threading.Thread):
                 continue
             code = self.proc.wait() if self.proc is not None else -signal.SIGKILL
             self.proc = None
-            self.sched.died(job, self.worker_id, self.death_reason(code), retry=not self.timed_out and not self.halt)
+            timed_out = self.timed_out is job
+            self.sched.died(job, self.worker_id, self.death_reason(code, job), retry=not timed_out and not self.halt)
         self.stop_worker()
 
     def kill(self):
@@ -292,8 +290,9 @@ def run_local(sched, args, status_dir, log_dir, stop_event):
             if args.timeout:
                 now = time.monotonic()
                 for s in slots:
-                    if s.current is not None and now - s.started > args.timeout:
-                        s.timed_out = True
+                    running = s.running  # one read: the slot may move on to its next file meanwhile
+                    if running is not None and now - running[1] > args.timeout:
+                        s.timed_out = running[0]
                         s.kill()
     finally:
         if any(s.is_alive() for s in slots):
