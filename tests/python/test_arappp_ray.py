@@ -6,7 +6,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 from meshes import height_field, sphere
 from blender_helpers import REPO, isolated_env
