@@ -27,7 +27,7 @@ RUNS = (
     ("one process per file", "local", 1, ["--max-files-per-worker", "1"], True),
     ("one process per file", "local", 2, ["--max-files-per-worker", "1"], False),
     ("persistent workers", "local", 1, [], True),
-    ("persistent workers", "local", 2, [], True),
+    ("persistent workers", "local", 2, [], False),
     ("Ray actors (local Ray)", "ray", 2, [], False),
 )
 
@@ -40,7 +40,7 @@ def write_obj(path, V, F):
 
 def make_library(root, quick):
     """Fills ``root`` (links to the shared meshes, generated OBJ files); returns the file count."""
-    import conftest as ct
+    import meshes as ct
     root.mkdir(parents=True, exist_ok=True)
     n = 0
     if not quick and SHARED_MESHES.is_dir():
