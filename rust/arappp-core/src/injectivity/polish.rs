@@ -1,4 +1,4 @@
-//! Locally injective polish: minimise the symmetric Dirichlet energy
+//! Locally injective polish by second-order steps: minimise the symmetric Dirichlet energy
 //!
 //! E(uv) = Σ_t A_t (‖J_t‖² + ‖J_t⁻¹‖²) / Σ_t A_t            (4 at an isometry)
 //!
@@ -6,7 +6,7 @@
 //! energy Blender's Minimum Stretch (SLIM) minimises. It is a barrier: it goes
 //! to +∞ as any triangle collapses, so a descent method whose steps stay
 //! inside the flip-free region (each step capped by
-//! [`crate::strategies::noflip::max_injective_step`], then Armijo backtracking on E)
+//! [`crate::injectivity::step::max_injective_step`], then Armijo backtracking on E)
 //! keeps every triangle positively oriented and never increases E.
 //!
 //! Two descent directions, [`PolishMethod`]:
@@ -24,11 +24,16 @@
 use crate::analysis::metrics::ordered_reduce;
 use crate::error::MeshError;
 use crate::global::factor::PatternCholesky;
-use crate::injectivity::step::{lerp_map, max_injective_step, signed_area2};
-use crate::mesh::geometry::{corner_lengths, mollify, triangle_area};
+pub use crate::injectivity::energy::PolishEnergy;
+use crate::injectivity::energy::{energy, jacobian, psi_grad, pull_back, rest_triangles, Psi, Rest};
+use crate::injectivity::projection::{psi_projected_modes, slim_proxy};
+use crate::injectivity::step::{lerp_map, max_injective_step};
+use crate::mesh::geometry::signed_area_2d;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use rayon::prelude::*;
 use std::time::Instant;
+
+pub use crate::injectivity::energy::symmetric_dirichlet_energy;
 
 /// Descent direction of [`polish_symmetric_dirichlet`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -37,43 +42,6 @@ pub enum PolishMethod {
     ProjectedNewton,
     /// Scalable locally injective mappings (Rabinovich et al. 2017).
     Slim,
-}
-
-/// Energy the polish minimises; all are barriers (+∞ at a collapsed triangle).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PolishEnergy {
-    /// Σ A (‖J‖² + ‖J⁻¹‖²): symmetric Dirichlet, Blender's Minimum Stretch.
-    SymmetricDirichlet,
-    /// Σ A (‖J⁻¹‖² + det J): minimising it minimises Sander et al.'s (2001)
-    /// L² stretch, (Σ A‖J⁻¹‖²)·(Σ A det J) up to scale, since a uniform scale
-    /// s turns a + b into a/s² + s²b whose minimum over s is 2√(ab). Nothing
-    /// penalises shrinking, so area distortion can be higher than with
-    /// [`PolishEnergy::SymmetricDirichlet`]. Projected Newton only.
-    Stretch,
-    /// Σ A ((1 − t)‖J‖² + ‖J⁻¹‖² + t·det J), t ∈ [0, 1]: between the two
-    /// above (t = 0 symmetric Dirichlet, t = 1 stretch). Projected Newton only.
-    Blend(f64),
-}
-
-impl PolishEnergy {
-    /// (a, b) of ψ(J) = a‖J‖² + ‖J‖²/det² + b·det, since ‖J⁻¹‖² = ‖J‖²/det² in 2D.
-    fn coefficients(self) -> Psi {
-        match self {
-            PolishEnergy::SymmetricDirichlet => Psi { a: 1.0, b: 0.0 },
-            PolishEnergy::Stretch => Psi { a: 0.0, b: 1.0 },
-            PolishEnergy::Blend(t) => {
-                let t = t.clamp(0.0, 1.0);
-                Psi { a: 1.0 - t, b: t }
-            }
-        }
-    }
-}
-
-/// ψ(J) = a‖J‖² + ‖J‖²/det² + b·det.
-#[derive(Debug, Clone, Copy)]
-struct Psi {
-    a: f64,
-    b: f64,
 }
 
 /// Options of [`polish_symmetric_dirichlet`].
@@ -124,276 +92,6 @@ pub struct PolishReport {
     pub seconds: f64,
 }
 
-/// Rest shape of every triangle in its own 2D frame.
-struct Rest {
-    /// Area weight A_t / Σ A.
-    weight: Vec<f64>,
-    /// grad[t][k]: ∇ of the hat function of corner k, so J = Σ_k uv_k ⊗ grad[t][k] (2×2).
-    grad: Vec<[[f64; 2]; 3]>,
-}
-
-/// Rest triangles from the mollified 3D edge lengths of
-/// [`crate::mesh::geometry::mollify`] (Sharp & Crane 2020, §4.5), so zero-area and
-/// needle triangles get a small but valid rest shape and a finite energy.
-fn rest_triangles(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Rest {
-    let mut lengths = corner_lengths(positions, faces);
-    mollify(&mut lengths);
-    let area: Vec<f64> = lengths.iter().map(|&l| triangle_area(l)).collect();
-    let total: f64 = area.iter().sum();
-    let grad = lengths
-        .iter()
-        .zip(&area)
-        .map(|(l, &a)| {
-            let (l0, l1, l2) = (l[0], l[1], l[2]);
-            // Corner 0 at the origin, corner 1 at (l2, 0), corner 2 at (cx, cy), cy > 0.
-            let cx = (l2 * l2 + l1 * l1 - l0 * l0) / (2.0 * l2);
-            let cy = 2.0 * a / l2;
-            // X = [e1 e2] = [[l2, cx], [0, cy]]; rows of X⁻¹ are the gradients of corners 1, 2.
-            let g1 = [1.0 / l2, -cx / (l2 * cy)];
-            let g2 = [0.0, 1.0 / cy];
-            [[-g1[0] - g2[0], -g1[1] - g2[1]], g1, g2]
-        })
-        .collect();
-    Rest { weight: area.iter().map(|a| a / total).collect(), grad }
-}
-
-/// J of triangle `t`, row-major [J00, J01, J10, J11] (rows u, v).
-#[inline]
-fn jacobian(rest: &Rest, t: usize, f: [u32; 3], uv: &[[f64; 2]]) -> [f64; 4] {
-    let g = &rest.grad[t];
-    let mut j = [0.0; 4];
-    for k in 0..3 {
-        let x = uv[f[k] as usize];
-        for s in 0..2 {
-            for c in 0..2 {
-                j[2 * s + c] += x[s] * g[k][c];
-            }
-        }
-    }
-    j
-}
-
-/// ψ(J) = a‖J‖² + ‖J‖²/det² + b·det; +∞ unless det J > 0.
-#[inline]
-fn psi(j: &[f64; 4], k: Psi) -> f64 {
-    let det = j[0] * j[3] - j[1] * j[2];
-    if !(det > 0.0) {
-        return f64::INFINITY;
-    }
-    let fro = j.iter().map(|x| x * x).sum::<f64>();
-    k.a * fro + fro / (det * det) + k.b * det
-}
-
-/// Symmetric Dirichlet energy of `uv` (#V×2) over `faces` (#F×3) of
-/// `positions` (#V×3), area-normalised: 4 at an isometry, +∞ if any face is
-/// flipped or degenerate. Rest shapes use the mollified edge lengths of
-/// [`crate::mesh::geometry::mollify`].
-pub fn symmetric_dirichlet_energy(positions: &[[f64; 3]], faces: &[[u32; 3]], uv: &[[f64; 2]]) -> f64 {
-    let rest = rest_triangles(positions, faces);
-    energy(&rest, faces, uv, PolishEnergy::SymmetricDirichlet.coefficients())
-}
-
-/// Summed in a fixed order (rayon's `sum` adds in an order that depends on
-/// scheduling, and E decides the line search, so the map would too).
-fn energy(rest: &Rest, faces: &[[u32; 3]], uv: &[[f64; 2]], k: Psi) -> f64 {
-    ordered_reduce(faces.len(), 0.0, |t| rest.weight[t] * psi(&jacobian(rest, t, faces[t], uv), k), |a, b| a + b)
-}
-
-/// Eigen-decomposition of a symmetric 4×4 matrix by cyclic Jacobi rotations:
-/// returns (eigenvalues, eigenvectors as columns of `v`).
-#[cfg(test)]
-fn eigen_sym4(mut a: [[f64; 4]; 4]) -> ([f64; 4], [[f64; 4]; 4]) {
-    let mut v = [[0.0; 4]; 4];
-    for (i, row) in v.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    for _sweep in 0..30 {
-        let off: f64 = (0..4).flat_map(|p| ((p + 1)..4).map(move |q| (p, q))).map(|(p, q)| a[p][q] * a[p][q]).sum();
-        let diag: f64 = (0..4).map(|p| a[p][p] * a[p][p]).sum();
-        if off <= 1e-30 * diag || off == 0.0 {
-            break;
-        }
-        for p in 0..4 {
-            for q in (p + 1)..4 {
-                if a[p][q] == 0.0 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..4 {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..4 {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for row in v.iter_mut() {
-                    let (vkp, vkq) = (row[p], row[q]);
-                    row[p] = c * vkp - s * vkq;
-                    row[q] = s * vkp + c * vkq;
-                }
-            }
-        }
-    }
-    ([a[0][0], a[1][1], a[2][2], a[3][3]], v)
-}
-
-/// Gradient and PSD-projected Hessian of ψ with respect to vec(J), by cyclic
-/// Jacobi on the full 4×4 Hessian: the reference [`psi_projected_hessian`]
-/// is checked against.
-#[cfg(test)]
-fn psi_derivatives(j: &[f64; 4], kk: Psi) -> ([f64; 4], [[f64; 4]; 4]) {
-    let det = j[0] * j[3] - j[1] * j[2];
-    let fro = j.iter().map(|x| x * x).sum::<f64>();
-    let gd = [j[3], -j[2], -j[1], j[0]];
-    let (id2, id3, id4) = (det.powi(-2), det.powi(-3), det.powi(-4));
-    let g = psi_grad(j, kk);
-    let mut h = [[0.0; 4]; 4];
-    for r in 0..4 {
-        for c in 0..4 {
-            h[r][c] = -4.0 * id3 * (j[r] * gd[c] + gd[r] * j[c]) + 6.0 * fro * id4 * gd[r] * gd[c];
-        }
-        h[r][r] += 2.0 * (kk.a + id2);
-    }
-    // Hessian of det: ∂²/∂J00∂J11 = 1, ∂²/∂J01∂J10 = −1.
-    let k = kk.b - 2.0 * fro * id3;
-    h[0][3] += k;
-    h[3][0] += k;
-    h[1][2] -= k;
-    h[2][1] -= k;
-    let (lambda, v) = eigen_sym4(h);
-    let mut p = [[0.0; 4]; 4];
-    for (e, &l) in lambda.iter().enumerate() {
-        if l > 0.0 {
-            for r in 0..4 {
-                for c in 0..4 {
-                    p[r][c] += l * v[r][e] * v[c][e];
-                }
-            }
-        }
-    }
-    (g, p)
-}
-
-/// PSD-projected Hessian of ψ with respect to vec(J) (row-major), det J > 0,
-/// from the closed-form eigensystem of an isotropic 2D energy (Smith, de
-/// Goes and Kim 2019, §4): with J = U diag(σ1, σ2) Vᵀ, the twist
-/// U[[0,−1],[1,0]]Vᵀ/√2 has eigenvalue (ψ₁ + ψ₂)/(σ1 + σ2), the flip
-/// U[[0,1],[1,0]]Vᵀ/√2 has (ψ₁ − ψ₂)/(σ1 − σ2), and the two scalings
-/// U diag(x, y) Vᵀ are the eigenvectors (x, y) of the 2×2 Hessian in σ.
-/// Measured, the iterative 4×4 Jacobi decomposition this replaces was half
-/// of the polish's time per iteration.
-#[cfg(test)]
-fn psi_projected_hessian(j: &[f64; 4], kk: Psi) -> [[f64; 4]; 4] {
-    let mut out = [[0.0; 4]; 4];
-    for (l, q) in psi_projected_modes(j, kk) {
-        for r in 0..4 {
-            for c in 0..4 {
-                out[r][c] += l * q[r] * q[c];
-            }
-        }
-    }
-    out
-}
-
-/// The eigenpairs (λ, q) of [`psi_projected_hessian`], λ already clamped at
-/// 0, so the projected Hessian is Σ λ q qᵀ. Pulled back to the 6 UV
-/// coordinates as Σ λ (Gq)(Gq)ᵀ, a face's block costs a quarter of the
-/// products of forming Gᵀ H G from the assembled 4×4.
-fn psi_projected_modes(j: &[f64; 4], kk: Psi) -> [(f64, [f64; 4]); 4] {
-    let (phi, s1, s2, theta) = svd2(j);
-    let p = s1 * s2;
-    let p3 = p * p * p;
-    // ψ(σ) = a(σ1² + σ2²) + σ1⁻² + σ2⁻² + b·σ1σ2; the differences divide out exactly.
-    let twist = 2.0 * kk.a + kk.b - 2.0 * (s1 * s1 - p + s2 * s2) / p3;
-    let flip = 2.0 * kk.a - kk.b + 2.0 * (s1 * s1 + p + s2 * s2) / p3;
-    let (h11, h22, h12) = (2.0 * kk.a + 6.0 / s1.powi(4), 2.0 * kk.a + 6.0 / s2.powi(4), kk.b);
-    // Eigen-decomposition of [[h11, h12], [h12, h22]].
-    let mean = 0.5 * (h11 + h22);
-    let rad = (0.25 * (h11 - h22) * (h11 - h22) + h12 * h12).sqrt();
-    let (l1, l2) = (mean + rad, mean - rad);
-    // Unit eigenvector of l1: angle ω with tan 2ω = 2h12/(h11 − h22).
-    let omega = 0.5 * (2.0 * h12).atan2(h11 - h22);
-    let (co, so) = (omega.cos(), omega.sin());
-    let (cu, su) = (phi.cos(), phi.sin());
-    let (cv, sv) = (theta.cos(), theta.sin());
-    let u = [[cu, -su], [su, cu]];
-    let vt = [[cv, -sv], [sv, cv]];
-    // vec(U A Vᵀ), row-major.
-    let mode = |a: [[f64; 2]; 2]| -> [f64; 4] {
-        let mut out = [0.0; 4];
-        for r in 0..2 {
-            for c in 0..2 {
-                let mut x = 0.0;
-                for k in 0..2 {
-                    for l in 0..2 {
-                        x += u[r][k] * a[k][l] * vt[l][c];
-                    }
-                }
-                out[2 * r + c] = x;
-            }
-        }
-        out
-    };
-    let h = std::f64::consts::FRAC_1_SQRT_2;
-    [
-        (l1.max(0.0), mode([[co, 0.0], [0.0, so]])),
-        (l2.max(0.0), mode([[-so, 0.0], [0.0, co]])),
-        (twist.max(0.0), mode([[0.0, -h], [h, 0.0]])),
-        (flip.max(0.0), mode([[0.0, h], [h, 0.0]])),
-    ]
-}
-
-/// Signed 2×2 SVD J = Rot(φ) diag(σ1, σ2) Rot(ϑ), σ1 ≥ |σ2|, σ2 < 0 iff det J < 0.
-/// Returns (φ, σ1, σ2, ϑ).
-pub(crate) fn svd2(j: &[f64; 4]) -> (f64, f64, f64, f64) {
-    let (a, b, c, d) = (j[0], j[1], j[2], j[3]);
-    let e = 0.5 * (a + d);
-    let f = 0.5 * (a - d);
-    let g = 0.5 * (c + b);
-    let h = 0.5 * (c - b);
-    let q = e.hypot(h);
-    let r = f.hypot(g);
-    let a1 = g.atan2(f);
-    let a2 = h.atan2(e);
-    (0.5 * (a2 + a1), q + r, q - r, 0.5 * (a2 - a1))
-}
-
-/// SLIM's quadratic proxy of ψ at J: (M, M·vec(R)) with M = (WᵀW) ⊗ I₂ in
-/// row-major vec(J) order, so the proxy is (vec J − vec R)ᵀ M (vec J − vec R).
-fn slim_proxy(j: &[f64; 4]) -> ([[f64; 4]; 4], [f64; 4]) {
-    let (phi, s1, s2, theta) = svd2(j);
-    let w2 = |s: f64| (1.0 + s) * (1.0 + s * s) / (s * s * s);
-    let (w1, w2) = (w2(s1), w2(s2));
-    let (cu, su) = (phi.cos(), phi.sin());
-    // WᵀW = U diag(w1, w2) Uᵀ, U = Rot(φ).
-    let ww = [[w1 * cu * cu + w2 * su * su, (w1 - w2) * cu * su], [(w1 - w2) * cu * su, w1 * su * su + w2 * cu * cu]];
-    // Closest rotation R = U Vᵀ = Rot(φ + ϑ).
-    let (cr, sr) = ((phi + theta).cos(), (phi + theta).sin());
-    let rot = [cr, -sr, sr, cr];
-    let mut m = [[0.0; 4]; 4];
-    for s in 0..2 {
-        for s2 in 0..2 {
-            for c in 0..2 {
-                m[2 * s + c][2 * s2 + c] = ww[s][s2];
-            }
-        }
-    }
-    let mut mr = [0.0; 4];
-    for r in 0..4 {
-        for c in 0..4 {
-            mr[r] += m[r][c] * rot[c];
-        }
-    }
-    (m, mr)
-}
-
 /// Per-triangle terms of one iteration: 6-gradient, 21 lower-triangle
 /// entries of the 6×6 system block, 6 right-hand-side entries (SLIM only).
 struct FaceTerms {
@@ -433,16 +131,7 @@ fn face_terms(
     let w = rest.weight[t];
     let gr = &rest.grad[t];
     let g4 = psi_grad(&j, k);
-    // G·x for x in vec(J) coordinates: the pull-back to the 6 UV coordinates.
-    let pull = |x: &[f64; 4]| -> [f64; 6] {
-        let mut out = [0.0; 6];
-        for k in 0..3 {
-            for s in 0..2 {
-                out[2 * k + s] = gr[k][0] * x[2 * s] + gr[k][1] * x[2 * s + 1];
-            }
-        }
-        out
-    };
+    let pull = |x: &[f64; 4]| pull_back(rest, t, x);
     let mut block = [0.0; 21];
     let mut rhs = [0.0; 6];
     match method {
@@ -473,18 +162,6 @@ fn face_terms(
         }
     }
     FaceTerms { grad: pull(&g4).map(|x| w * x), block, rhs }
-}
-
-fn psi_grad(j: &[f64; 4], k: Psi) -> [f64; 4] {
-    let det = j[0] * j[3] - j[1] * j[2];
-    let fro = j.iter().map(|x| x * x).sum::<f64>();
-    let gd = [j[3], -j[2], -j[1], j[0]];
-    let (id2, id3) = (det.powi(-2), det.powi(-3));
-    let mut g = [0.0; 4];
-    for i in 0..4 {
-        g[i] = 2.0 * j[i] * (k.a + id2) + (k.b - 2.0 * fro * id3) * gd[i];
-    }
-    g
 }
 
 /// The lower-triangle pattern of the polish's system from the 21 lower
@@ -641,7 +318,7 @@ pub(crate) fn polish_with_system(
         is_fixed[2 * v as usize + 1] = true;
     }
     for (t, f) in faces.iter().enumerate() {
-        let s = signed_area2(uv[f[0] as usize], uv[f[1] as usize], uv[f[2] as usize]);
+        let s = 2.0 * signed_area_2d(uv[f[0] as usize], uv[f[1] as usize], uv[f[2] as usize]);
         if !(s > 0.0) {
             return Err(MeshError::InvalidOption(format!("polish needs a flip-free start, but face {t} has signed UV area {}", 0.5 * s)));
         }
@@ -785,115 +462,4 @@ pub(crate) fn polish_with_system(
     }
     report.seconds = clock.elapsed().as_secs_f64();
     Ok(report)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn svd2_reconstructs() {
-        for j in [[1.0, 0.3, -0.2, 0.7], [2.0, -1.0, 0.5, 0.1], [0.0, 1.0, -1.0, 0.0], [0.3, 0.2, 0.9, -0.4]] {
-            let (phi, s1, s2, th) = svd2(&j);
-            let rot = |a: f64| [[a.cos(), -a.sin()], [a.sin(), a.cos()]];
-            let (u, vt) = (rot(phi), rot(th));
-            for r in 0..2 {
-                for c in 0..2 {
-                    let v = u[r][0] * s1 * vt[0][c] + u[r][1] * s2 * vt[1][c];
-                    assert!((v - j[2 * r + c]).abs() < 1e-12, "{j:?}");
-                }
-            }
-            assert!(s1 >= s2.abs() - 1e-12);
-            let det = j[0] * j[3] - j[1] * j[2];
-            assert!((s1 * s2 - det).abs() < 1e-12);
-        }
-    }
-
-    #[test]
-    fn psi_derivatives_match_finite_differences() {
-        let j = [1.1, 0.3, -0.2, 0.8];
-        let h = 1e-6;
-        for energy in [PolishEnergy::SymmetricDirichlet, PolishEnergy::Stretch] {
-            let k = energy.coefficients();
-            let g = psi_grad(&j, k);
-            for i in 0..4 {
-                let (mut jp, mut jm) = (j, j);
-                jp[i] += h;
-                jm[i] -= h;
-                let fd = (psi(&jp, k) - psi(&jm, k)) / (2.0 * h);
-                assert!((fd - g[i]).abs() < 1e-6 * (1.0 + g[i].abs()), "{energy:?} grad {i}: {fd} vs {}", g[i]);
-            }
-        }
-        let k = PolishEnergy::SymmetricDirichlet.coefficients();
-        // The projection of a PSD Hessian is itself: check at an isometry, where ψ is convex.
-        let (_, p) = psi_derivatives(&[1.0, 0.0, 0.0, 1.0], k);
-        for i in 0..4 {
-            let (mut jp, mut jm) = ([1.0, 0.0, 0.0, 1.0], [1.0, 0.0, 0.0, 1.0]);
-            jp[i] += h;
-            jm[i] -= h;
-            let (gp, gm) = (psi_grad(&jp, k), psi_grad(&jm, k));
-            for k in 0..4 {
-                let fd = (gp[k] - gm[k]) / (2.0 * h);
-                assert!((fd - p[k][i]).abs() < 1e-5, "hess {k},{i}: {fd} vs {}", p[k][i]);
-            }
-        }
-    }
-
-    #[test]
-    fn analytic_projection_matches_the_jacobi_projection() {
-        let mut state = 0x9e3779b97f4a7c15u64;
-        let mut rnd = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-        };
-        let mut tried = 0;
-        while tried < 300 {
-            let j = [rnd(), rnd(), rnd(), rnd()];
-            let det = j[0] * j[3] - j[1] * j[2];
-            if det < 0.05 {
-                continue;
-            }
-            tried += 1;
-            for energy in [PolishEnergy::SymmetricDirichlet, PolishEnergy::Stretch, PolishEnergy::Blend(0.5)] {
-                let k = energy.coefficients();
-                let (_, reference) = psi_derivatives(&j, k);
-                let analytic = psi_projected_hessian(&j, k);
-                let scale = reference.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs())).max(1.0);
-                for r in 0..4 {
-                    for c in 0..4 {
-                        assert!(
-                            (reference[r][c] - analytic[r][c]).abs() < 1e-7 * scale,
-                            "{energy:?} J={j:?} [{r}][{c}]: {} vs {}",
-                            reference[r][c],
-                            analytic[r][c]
-                        );
-                    }
-                }
-            }
-        }
-        // Equal singular values: the flip eigenvalue's limit.
-        let j = [0.8, -0.6, 0.6, 0.8];
-        let k = PolishEnergy::SymmetricDirichlet.coefficients();
-        let (_, reference) = psi_derivatives(&j, k);
-        let analytic = psi_projected_hessian(&j, k);
-        for r in 0..4 {
-            for c in 0..4 {
-                assert!((reference[r][c] - analytic[r][c]).abs() < 1e-9, "rotation [{r}][{c}]");
-            }
-        }
-    }
-
-    #[test]
-    fn eigen_sym4_reconstructs() {
-        let a = [[4.0, 1.0, -2.0, 0.5], [1.0, -3.0, 0.0, 1.0], [-2.0, 0.0, 1.0, 2.0], [0.5, 1.0, 2.0, 0.0]];
-        let (l, v) = eigen_sym4(a);
-        for r in 0..4 {
-            for c in 0..4 {
-                let x: f64 = (0..4).map(|e| l[e] * v[r][e] * v[c][e]).sum();
-                assert!((x - a[r][c]).abs() < 1e-10);
-            }
-        }
-    }
 }

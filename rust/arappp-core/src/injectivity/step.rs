@@ -8,6 +8,7 @@
 //! * [`signed_area_min`] — the smallest signed UV area, the check behind every
 //!   "flip-free" claim here.
 
+use crate::mesh::geometry::signed_area_2d;
 use rayon::prelude::*;
 
 /// Fraction of the distance to the first degenerate configuration that a step
@@ -15,13 +16,6 @@ use rayon::prelude::*;
 /// use 0.8; 0.9 keeps more of the step and still leaves every triangle at
 /// least 10 % of the way from collapse along the segment.
 pub const STEP_SAFETY: f64 = 0.9;
-
-/// Twice the signed area of UV triangle (a, b, c); positive when
-/// counter-clockwise.
-#[inline]
-pub(crate) fn signed_area2(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-}
 
 /// Smallest t > 0 with A t² + B t + C = 0, for C > 0; `f64::INFINITY` when the
 /// quadratic stays positive on (0, ∞).
@@ -104,7 +98,8 @@ pub fn signed_area_min(faces: &[[u32; 3]], uv: &[[f64; 2]]) -> f64 {
     faces
         .par_iter()
         .map(|f| {
-            let s = signed_area2(uv[f[0] as usize], uv[f[1] as usize], uv[f[2] as usize]);
+            // Twice the area (the factor 2 is exact).
+            let s = 2.0 * signed_area_2d(uv[f[0] as usize], uv[f[1] as usize], uv[f[2] as usize]);
             if s.is_nan() {
                 f64::NEG_INFINITY
             } else {

@@ -9,7 +9,9 @@ use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::analysis::overlap::overlaps;
 use crate::error::MeshError;
 use crate::global::system::Pin;
-use crate::injectivity::polish::{polish_with_system, PolishEnergy, PolishOptions, PolishReport, PolishSystem};
+use crate::injectivity::energy::PolishEnergy;
+use crate::injectivity::polish::{polish_with_system, PolishOptions, PolishReport, PolishSystem};
+use crate::injectivity::quasi_newton::{QuasiNewton, QuasiNewtonOptions};
 use crate::mesh::topology::Topology;
 use crate::methods::run::{DiskResult, IterationRecord};
 use crate::methods::solver::{Solver, SolverOptions};
@@ -58,6 +60,8 @@ pub enum Stage {
     BlendPolish(f64),
     /// Guarded ARAP++ iterations started from the polished map.
     PolishThenGuarded,
+    /// The quasi-Newton polish of [`crate::injectivity::quasi_newton`].
+    QuasiNewton,
 }
 
 /// Parts of [`no_flip`] to run.
@@ -87,6 +91,49 @@ pub struct NoFlipOptions {
     /// triceratops), its stretch optimum did too, and no other fingerprinted
     /// map changed (docs/DESIGN.md, "Overlapping auto-cut disks are mended").
     pub stop_on_overlap: bool,
+    /// The quasi-Newton polish instead of the projected-Newton stages 3–5:
+    /// its energies in order, each from the previous one's map, with their
+    /// iteration caps.
+    pub quasi_newton: Option<QuasiNewtonStages>,
+}
+
+/// The quasi-Newton polish's energies, in order, each with its iteration cap.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuasiNewtonStages {
+    pub stages: Vec<(PolishEnergy, usize, bool)>,
+    pub options: QuasiNewtonOptions,
+}
+
+fn experiment_stages() -> Option<QuasiNewtonStages> {
+    let spec = std::env::var("ARAPPP_QN").unwrap_or_else(|_| "off".into());
+    if spec == "off" {
+        return None;
+    }
+    let mut options = QuasiNewtonOptions::default();
+    if let Ok(t) = std::env::var("ARAPPP_QN_TOL") {
+        options.tolerance = t.parse().unwrap();
+    }
+    if let Ok(t) = std::env::var("ARAPPP_QN_RW") {
+        options.reweight_every = t.parse().unwrap();
+    }
+    if let Ok(t) = std::env::var("ARAPPP_QN_MEM") {
+        options.memory = t.parse().unwrap();
+    }
+    let stages = spec
+        .split(',')
+        .map(|p| {
+            let (e, n) = p.split_once(':').unwrap();
+            let newton = e.starts_with('n');
+            let e = e.trim_start_matches('n');
+            let energy = match e {
+                "sd" => PolishEnergy::SymmetricDirichlet,
+                "st" => PolishEnergy::Stretch,
+                b => PolishEnergy::Blend(b.trim_start_matches('b').parse().unwrap()),
+            };
+            (energy, n.parse().unwrap(), newton)
+        })
+        .collect();
+    Some(QuasiNewtonStages { stages, options })
 }
 
 impl Default for NoFlipOptions {
@@ -101,6 +148,7 @@ impl Default for NoFlipOptions {
             stretch_iterations: 30,
             explore: false,
             stop_on_overlap: false,
+            quasi_newton: experiment_stages(),
         }
     }
 }
@@ -360,7 +408,63 @@ fn no_flip_with_topology(
     // it is flip-free). It runs even when a θ map already meets the L² target:
     // measured, it then lowered L² and area distortion together (mushroom.off:
     // θ = −0.1 at L² 1.43 / area 0.61 became 1.19 / 0.44).
-    if !plain_valid || !pool.done() || parts.explore {
+    if let Some(qn) = &parts.quasi_newton {
+        let t = Instant::now();
+        let start = if plain_valid { report.result.clone() } else { init_run()? };
+        if signed_area_min(faces, &start.uv) > 0.0 {
+            let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
+            let mut system = QuasiNewton::new(positions, faces, &fixed)?;
+            let mut system_newton: Option<PolishSystem> = None;
+            let mut uv = start.uv.clone();
+            for &(energy, iterations, newton) in &qn.stages {
+                if newton {
+                    let options = PolishOptions { energy, max_iterations: iterations, ..parts.polish.clone() };
+                    let system = match &mut system_newton {
+                        Some(system) => system,
+                        None => system_newton.insert(PolishSystem::new(positions, faces)?),
+                    };
+                    let r = polish_with_system(system, positions, faces, &fixed, &mut uv, &options, Instant::now())?;
+                    if std::env::var("ARAPPP_QN_TRACE").is_ok() {
+                        let caps = r.max_steps.iter().filter(|&&c| c < 1.0).count();
+                        eprintln!("newton {:?} it={} capped={} E -> {:.5}", energy, r.iterations, caps, r.energy.last().unwrap_or(&0.0));
+                    }
+                    continue;
+                }
+                let options = qn.options.clone().with_energy(energy).with_max_iterations(iterations);
+                let r = system.polish(&mut uv, &options)?;
+                if std::env::var("ARAPPP_QN_TRACE").is_ok() {
+                    let caps = r.max_steps.iter().filter(|&&c| c < 1.0).count();
+                    eprintln!(
+                        "qn {:?} F={} it={} restarts={} conv={} capped={} E {:.5} -> {:.5} steps {:?}",
+                        energy,
+                        faces.len(),
+                        r.iterations,
+                        r.restarts,
+                        r.converged,
+                        caps,
+                        r.energy.first().unwrap_or(&0.0),
+                        r.energy.last().unwrap_or(&0.0),
+                        r.steps.iter().take(12).map(|x| (x * 1000.0).round() / 1000.0).collect::<Vec<_>>()
+                    );
+                }
+            }
+            let metrics = distortion_per_vertex(positions, faces, &uv)?;
+            let mut history = start.history.clone();
+            let energy = solver.energy(&uv);
+            history.push(IterationRecord { iteration: history.len(), metrics, energy });
+            let run = DiskResult {
+                uv,
+                metrics,
+                history,
+                fixed_vertex: start.fixed_vertex,
+                restarts: start.restarts,
+                timings: Default::default(),
+            };
+            let seconds = t.elapsed().as_secs_f64();
+            times.polish += seconds;
+            pool.consider(Stage::QuasiNewton, run, seconds, &mut report);
+        }
+    } else if !plain_valid || !pool.done() || parts.explore {
         let t = Instant::now();
         let start = match pool.best.as_ref() {
             Some((_, b)) => b.clone(),
