@@ -408,7 +408,8 @@ fn no_flip_with_topology(
     // it is flip-free). It runs even when a θ map already meets the L² target:
     // measured, it then lowered L² and area distortion together (mushroom.off:
     // θ = −0.1 at L² 1.43 / area 0.61 became 1.19 / 0.44).
-    if let Some(qn) = &parts.quasi_newton {
+    let qn_plain_only = std::env::var("ARAPPP_QN_PLAIN_ONLY").is_ok();
+    if let Some(qn) = parts.quasi_newton.as_ref().filter(|_| plain_valid || !qn_plain_only) {
         let t = Instant::now();
         let start = if plain_valid { report.result.clone() } else { init_run()? };
         if signed_area_min(faces, &start.uv) > 0.0 {
