@@ -122,6 +122,11 @@ def real_worker(name):
         um.blender_unwrap(warm, Fw, method)
     um.clear_scene()
     closed = mesh.boundary_loops == 0 and mesh.seams is None
+    # Plain ARAP++ (no_flip=False) on the same mesh and cut, right before the default: the flip-free
+    # guarantee's cost is the ratio of the two.
+    t = time.perf_counter()
+    plain = arappp.unwrap(V, F, seams=mesh.seams, auto_cut=closed, no_flip=False)
+    plain_sec = time.perf_counter() - t
     t = time.perf_counter()
     r = arappp.unwrap(V, F, seams=mesh.seams, auto_cut=closed)
     sec = time.perf_counter() - t
@@ -132,15 +137,31 @@ def real_worker(name):
     tm = r.timings
     stages = {label: (tm["local"] + tm["solve"] if key is None else tm[key]) for label, key in STAGES}
     row = dict(mesh=name, faces=int(len(F)), cut="auto_cut" if closed else ("seams" if seams is not None else "-"),
-               arappp=dict(seconds=sec, area=m["area"], angle=m["angle"], l2=r.metrics["l2_stretch"],
-                           flipped=m["flipped"], stages=stages,
+               arappp=dict(seconds=sec, plain_seconds=plain_sec, plain_flipped=int(plain.metrics["flipped"]),
+                           area=m["area"], angle=m["angle"], l2=r.metrics["l2_stretch"],
+                           flipped=m["flipped"], worst_face=worst_face(V, F, r.uv),
+                           overlapping=len(arappp.overlaps(F, r.uv).overlapping), stages=stages,
                            failed=sum(1 for i in r.islands if i.error is not None)))
     ob = um.bpy_object(name.replace("/", "_"), V, F, seams)
     for method in um.BLENDER_METHODS:
         uv, bsec = um.blender_unwrap(ob, F, method)
         bm = uvm.measure(V, F, uv)
-        row[method] = dict(seconds=bsec, area=bm["area"], flipped=bm["flipped"])
+        row[method] = dict(seconds=bsec, area=bm["area"], flipped=bm["flipped"], worst_face=worst_face(V, F, uv))
     print("REAL:" + json.dumps(row), flush=True)
+
+
+def worst_face(V, F, uv):
+    """The worst face's angle distortion, ln(σ1/σ2) (the demo's per-face angle colour, addon/distortion.py)
+    over the faces that are not degenerate; inf when a face is."""
+    import numpy as np
+    import arappp
+    fd = arappp.face_distortion(V, F, np.asarray(uv, np.float64).reshape(len(F), 3, 2))
+    ok = ~fd.degenerate
+    if not ok.any():
+        return float("inf")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.log(fd.sigma[ok, 0] / fd.sigma[ok, 1])
+    return float(np.nanmax(np.where(np.isfinite(r), r, np.inf)))
 
 
 def run_real(names, timeout):
@@ -163,29 +184,37 @@ def run_real(names, timeout):
             print("  {:<24} {}".format(name, r["error"]), flush=True)
         else:
             a = r["arappp"]
-            print("  {:<24} {:>6} faces: ARAP++ {:.3f} s (area {:.4f}, {} flipped), ANGLE_BASED {:.3f} s, "
-                  "MINIMUM_STRETCH {:.3f} s".format(name, r["faces"], a["seconds"], a["area"], a["flipped"],
-                                                   r["ANGLE_BASED"]["seconds"], r["MINIMUM_STRETCH"]["seconds"]),
-                  flush=True)
+            print("  {:<24} {:>6} faces: ARAP++ {:.3f} s ({:.2f}× plain {:.3f} s; area {:.4f}, {} flipped), "
+                  "ANGLE_BASED {:.3f} s, MINIMUM_STRETCH {:.3f} s".format(
+                      name, r["faces"], a["seconds"], a["seconds"] / max(a["plain_seconds"], 1e-9),
+                      a["plain_seconds"], a["area"], a["flipped"], r["ANGLE_BASED"]["seconds"],
+                      r["MINIMUM_STRETCH"]["seconds"]), flush=True)
     return rows
 
 
 def real_report(rows):
-    """The second table: per-stage seconds and ratios to Blender's unwraps, one process per mesh."""
+    """The second table: per-stage seconds and ratios to plain ARAP++ and Blender's unwraps, one process per
+    mesh, and the flip-free path's goals (issue 24) read against them."""
+    import statistics
     import unwrap_methods as um
-    lines = ["## Shared meshes: `arappp.unwrap` against Blender's unwraps on the same cut", "",
-             "One worker process per mesh, one run of each method in it: `arappp.unwrap` with its defaults "
-             "(closed meshes with `auto_cut=True`, or their seam file), then Blender's unwraps on the same cut "
-             "(the automatic cut's edges marked as seams), after one untimed warm-up call of every method on a "
-             "small height field. Stage columns are `result.timings` (seconds, summed over islands); set-up "
-             "includes the start map, and the first of the factorizations runs beside it (so it overlaps "
-             "set-up); the others are the §4.3 restarts'. "
-             "Ratios are ARAP++'s seconds over each Blender method's, measured in the same process; the goals "
-             "are ≤ 1 against ANGLE_BASED and ≤ 0.3 against MINIMUM_STRETCH.", ""]
-    head = (["mesh", "faces", "cut", "ARAP++ s"] + [label for label, _ in STAGES]
-            + ["÷ " + m for m in um.BLENDER_METHODS] + ["area (MS area)", "flipped", "goals"])
+    lines = ["## Shared meshes: `arappp.unwrap` against plain ARAP++ and Blender's unwraps on the same cut", "",
+             "One worker process per mesh, one run of each method in it: `arappp.unwrap` with `no_flip=False` "
+             "(plain ARAP++), then with its defaults (closed meshes with `auto_cut=True`, or their seam file), then "
+             "Blender's unwraps on the same cut (the automatic cut's edges marked as seams), after one untimed "
+             "warm-up call of every method on a small height field. Stage columns are the default's "
+             "`result.timings` (seconds, summed over islands); set-up includes the start map, and the first of "
+             "the factorizations runs beside it (so it overlaps set-up). Ratios are the default's seconds over "
+             "each other method's, measured in the same process. Worst face: the largest ln(σ1/σ2) over the "
+             "faces (the demo's angle colour). Goals per mesh: ≤ {} × plain ARAP++; ≤ 1 × ANGLE_BASED from {} "
+             "faces; ≤ {} × MINIMUM_STRETCH; 0 flipped, 0 self-overlapping islands; area ≤ MINIMUM_STRETCH's; "
+             "and ≤ {} × plain ARAP++ as the median.".format(PLAIN_RATIO, ANGLE_BASED_FROM, MS_RATIO,
+                                                             PLAIN_MEDIAN), ""]
+    head = (["mesh", "faces", "cut", "ARAP++ s", "÷ plain ARAP++ (plain s, flipped)"] + [label for label, _ in STAGES]
+            + ["÷ " + m for m in um.BLENDER_METHODS]
+            + ["area (MS area)", "worst face (MS worst face)", "flipped", "overlapping islands", "goals"])
     lines += ["| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     misses = []
+    plain_ratios = []
     for r in rows:
         if "error" in r:
             lines.append("| {} | {} |".format(r["mesh"], r["error"]))
@@ -193,34 +222,42 @@ def real_report(rows):
             continue
         a = r["arappp"]
         ratios = {m: a["seconds"] / max(r[m]["seconds"], 1e-9) for m in um.BLENDER_METHODS}
-        verdict = real_verdict(a, ratios)
+        plain_ratio = a["seconds"] / max(a["plain_seconds"], 1e-9)
+        plain_ratios.append(plain_ratio)
+        verdict = real_verdict(r, ratios, plain_ratio)
         ok = verdict == "met"
         if not ok:
             misses.append(r["mesh"])
-        cells = ([r["mesh"], str(r["faces"]), r["cut"], "{:.3f}".format(a["seconds"])]
+        ms = r["MINIMUM_STRETCH"]
+        cells = ([r["mesh"], str(r["faces"]), r["cut"], "{:.3f}".format(a["seconds"]),
+                  "{:.2f} ({:.3f} s, {})".format(plain_ratio, a["plain_seconds"], a["plain_flipped"])]
                  + ["{:.3f}".format(a["stages"][label]) for label, _ in STAGES]
                  + ["{:.2f} ({:.3f} s)".format(ratios[m], r[m]["seconds"]) for m in um.BLENDER_METHODS]
-                 + ["{:.4f} ({:.4f})".format(a["area"], r["MINIMUM_STRETCH"]["area"]),
+                 + ["{:.4f} ({:.4f})".format(a["area"], ms["area"]),
+                    "{:.2f} ({:.2f})".format(a["worst_face"], ms["worst_face"]),
                     str(a["flipped"]) + (" ({} islands failed)".format(a["failed"]) if a["failed"] else ""),
-                    verdict])
+                    str(a["overlapping"]), verdict])
         lines.append("| " + " | ".join(cells) + " |")
-    lines += ["", "Goals met on {} of {} meshes{}.".format(
+    lines += ["", "Per-mesh goals met on {} of {} meshes{}.".format(
         len(rows) - len(misses), len(rows), "; missed on " + ", ".join(misses) if misses else "")]
-    if any("polish" in line for line in lines[-len(rows) - 2:] if "missed" in line):
+    if plain_ratios:
+        median = statistics.median(plain_ratios)
+        lines.append("Median of the default's time ÷ plain ARAP++'s: {:.2f} (goal ≤ {}: {}).".format(
+            median, PLAIN_MEDIAN, "met" if median <= PLAIN_MEDIAN else "missed"))
+    if any("polish" in line for line in lines[-len(rows) - 3:] if "missed" in line):
         lines.append("A polish iteration is one numeric factorization of the 2V×2V projected Hessian (its symbolic "
                      "analysis is made once per mesh); what was measured to make fewer or cheaper ones, and why "
                      "none was kept, is in docs/DESIGN.md, \"Speed of the no-flip path\".")
-    for name in UNDER_ONE_SECOND:
-        r = next((r for r in rows if r["mesh"] == name and "error" not in r), None)
-        if r is not None:
-            sec = r["arappp"]["seconds"]
-            lines.append("{}: {:.2f} s (goal under 1 s: {}{}).".format(
-                name, sec, "met" if sec < 1 else "missed", "" if sec < 1 else "; " + largest_stage(r["arappp"])))
     return lines
 
 
-# Meshes the speed goal asks to finish in under a second.
-UNDER_ONE_SECOND = ("face", "camelhead")
+# The flip-free path's goals (issue 24): the default's time over plain ARAP++'s on the same mesh and cut,
+# per mesh and as the median; over Blender's ANGLE_BASED on meshes of at least ANGLE_BASED_FROM faces;
+# over MINIMUM_STRETCH's.
+PLAIN_RATIO = 2.0
+PLAIN_MEDIAN = 1.5
+ANGLE_BASED_FROM = 5000
+MS_RATIO = 0.3
 
 # Stages that do not overlap, for saying where a run's time went: set-up holds the start map and the
 # first factorization, which run beside it.
@@ -233,15 +270,22 @@ def largest_stage(a):
     return "most time in {} ({:.3f} s of {:.3f} s)".format(label, a["stages"][label], a["seconds"])
 
 
-def real_verdict(a, ratios):
+def real_verdict(r, ratios, plain_ratio):
     """'met', or which goal one mesh missed in this run and where its time went."""
+    a, ms = r["arappp"], r["MINIMUM_STRETCH"]
     missed = []
-    if ratios["ANGLE_BASED"] > 1.0:
+    if plain_ratio > PLAIN_RATIO:
+        missed.append("÷ plain ARAP++ {:.2f} > {}".format(plain_ratio, PLAIN_RATIO))
+    if r["faces"] >= ANGLE_BASED_FROM and ratios["ANGLE_BASED"] > 1.0:
         missed.append("÷ ANGLE_BASED {:.2f} > 1".format(ratios["ANGLE_BASED"]))
-    if ratios["MINIMUM_STRETCH"] > 0.3:
-        missed.append("÷ MINIMUM_STRETCH {:.2f} > 0.3".format(ratios["MINIMUM_STRETCH"]))
+    if ratios["MINIMUM_STRETCH"] > MS_RATIO:
+        missed.append("÷ MINIMUM_STRETCH {:.2f} > {}".format(ratios["MINIMUM_STRETCH"], MS_RATIO))
     if a["flipped"]:
         missed.append("{} flipped".format(a["flipped"]))
+    if a["overlapping"]:
+        missed.append("{} self-overlapping islands".format(a["overlapping"]))
+    if not a["area"] <= ms["area"]:
+        missed.append("area {:.4f} > MINIMUM_STRETCH's {:.4f}".format(a["area"], ms["area"]))
     if not missed:
         return "met"
     return "missed: {}; {}".format(", ".join(missed), largest_stage(a))

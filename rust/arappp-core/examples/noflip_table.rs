@@ -21,6 +21,7 @@ fn stage_name(s: Stage) -> String {
         Stage::PolishFromInitial => "polish(init)".into(),
         Stage::StretchPolish => "stretch polish".into(),
         Stage::BlendPolish(t) => format!("blend polish t={t}"),
+        Stage::QuasiNewton => "quasi-Newton polish".into(),
     }
 }
 

@@ -254,6 +254,44 @@ fn slim_polish_descends_without_flips() {
 }
 
 #[test]
+fn quasi_newton_polish_descends_without_flips_and_holds_fixed_vertices() {
+    use arappp_core::injectivity::quasi_newton::{QuasiNewton, QuasiNewtonOptions};
+    let (pos, faces) = bump(16, 2.0, 0.35);
+    let start = tutte(&pos, &faces);
+    let e0 = symmetric_dirichlet_energy(&pos, &faces, &start);
+    // Free: E falls monotonically to near projected Newton's optimum, every iterate flip-free.
+    let mut uv = start.clone();
+    let report = QuasiNewton::new(&pos, &faces, &[]).unwrap().polish(&mut uv, &QuasiNewtonOptions::default()).unwrap();
+    let mut newton = start.clone();
+    let options = PolishOptions { max_iterations: 100, ..Default::default() };
+    polish_symmetric_dirichlet(&pos, &faces, &mut newton, &options).unwrap();
+    let (e, e_newton) = (symmetric_dirichlet_energy(&pos, &faces, &uv), symmetric_dirichlet_energy(&pos, &faces, &newton));
+    eprintln!("quasi-Newton: E {e0:.4} -> {e:.4} in {} iterations; projected Newton {e_newton:.4}", report.iterations);
+    for w in report.energy.windows(2) {
+        assert!(w[1] <= w[0], "energy rose: {:?}", report.energy);
+    }
+    assert!(report.energy[0] <= e0 * (1.0 + 1e-12), "the rescale raised E");
+    assert!(signed_area_min(&faces, &uv) > 0.0);
+    assert!(e < 0.9 * e0 && e <= e_newton * 1.01, "E {e} against Newton's {e_newton}");
+    // Fixed vertices stay exactly where the start has them.
+    let fixed = [faces[0][0], faces[faces.len() / 2][1]];
+    let mut uv = start.clone();
+    QuasiNewton::new(&pos, &faces, &fixed).unwrap().polish(&mut uv, &QuasiNewtonOptions::default()).unwrap();
+    for &v in &fixed {
+        assert_eq!(uv[v as usize], start[v as usize]);
+    }
+    assert!(signed_area_min(&faces, &uv) > 0.0);
+    assert!(symmetric_dirichlet_energy(&pos, &faces, &uv) < e0);
+    // A flipped start is an error naming the face.
+    let mut flipped = start.clone();
+    for p in flipped.iter_mut() {
+        p[0] = -p[0];
+    }
+    let err = QuasiNewton::new(&pos, &faces, &[]).unwrap().polish(&mut flipped, &QuasiNewtonOptions::default()).unwrap_err();
+    assert!(err.to_string().contains("face 0"), "{err}");
+}
+
+#[test]
 fn polish_survives_a_zero_area_3d_triangle() {
     let (mut pos, faces) = bump(6, 0.0, 1.0);
     // Put a vertex of some interior face on the midpoint of its opposite edge: zero 3D area.
@@ -316,8 +354,14 @@ fn check_disk(name: &str, pos: &[[f64; 3]], faces: &[[u32; 3]], l2_target: bool)
     // `plain` in the report is the solver's own plain run.
     check_no_flip(name, faces, &report.result.uv, &report.plain, &report.result.metrics, l2_target);
     if report.plain.flipped == 0 && report.plain.degenerate == 0 && report.plain.l2_stretch <= L2_TARGET {
+        // A flip-free plain ARAP++ result comes back unchanged, or polished to
+        // a strictly lower area distortion.
         let plain = arappp_core::arappp(pos, faces, &Options::default()).unwrap();
-        assert_eq!(report.result.uv, plain.uv, "{name}: a flip-free plain ARAP++ result must come back unchanged");
+        if report.stage == arappp_core::noflip::Stage::QuasiNewton {
+            assert!(report.result.metrics.area < plain.metrics.area, "{name}: the polish replaced plain ARAP++ without a gain");
+        } else {
+            assert_eq!(report.result.uv, plain.uv, "{name}: a flip-free plain ARAP++ result must come back unchanged");
+        }
     }
 }
 
@@ -387,9 +431,17 @@ fn no_flip_timings_record_the_stages_that_ran() {
     let report = no_flip(&g.positions, &g.faces, &[], &Options::default(), &all).unwrap();
     assert_eq!(report.theta_search.len(), THETAS.len());
     assert!(report.result.timings.theta_search > 0.0 && report.result.timings.guarded > 0.0, "{:?}", report.result.timings);
-    // A flip-free plain run comes back without any polish.
+    // A flip-free plain run gets only the quasi-Newton polish (timed as the
+    // polish), kept because it lowered the area distortion; without that
+    // polish it comes back unchanged.
     let flat = arappp_core::generate::bump(2000, 0.2, 0.3);
     let report = no_flip(&flat.positions, &flat.faces, &[], &Options::default(), &NoFlipOptions::default()).unwrap();
+    assert_eq!(report.stage, Stage::QuasiNewton);
+    assert!(report.result.metrics.area < report.plain.area, "{:?} vs {:?}", report.result.metrics, report.plain);
+    assert!(report.result.timings.polish > 0.0 && report.result.timings.stretch_polish == 0.0, "{:?}", report.result.timings);
+    assert!(report.polish.is_none(), "the projected-Newton polish ran on a flip-free plain map");
+    let without = NoFlipOptions { flip_free_polish: None, ..NoFlipOptions::default() };
+    let report = no_flip(&flat.positions, &flat.faces, &[], &Options::default(), &without).unwrap();
     assert_eq!(report.stage, Stage::Plain);
     assert_eq!((report.result.timings.polish, report.result.timings.stretch_polish), (0.0, 0.0));
 }

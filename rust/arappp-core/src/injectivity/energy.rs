@@ -149,6 +149,23 @@ pub(crate) fn energy(rest: &Rest, faces: &[[u32; 3]], uv: &[[f64; 2]], k: Psi) -
     ordered_reduce(faces.len(), 0.0, |t| rest.weight[t] * psi(&jacobian(rest, t, faces[t], uv), k), |a, b| a + b)
 }
 
+/// The uniform scale s minimising E(s·uv): E(s·uv) = s²a + b/s² (+ the
+/// det term's s²) with a = Σ w(k.a‖J‖² + k.b·det), b = Σ w‖J⁻¹‖², so s⁴ = b/a.
+pub(crate) fn optimal_scale(rest: &Rest, faces: &[[u32; 3]], uv: &[[f64; 2]], k: Psi) -> f64 {
+    let (a, b) = ordered_reduce(
+        faces.len(),
+        (0.0, 0.0),
+        |t| {
+            let j = jacobian(rest, t, faces[t], uv);
+            let fro = j.iter().map(|x| x * x).sum::<f64>();
+            let det = j[0] * j[3] - j[1] * j[2];
+            (rest.weight[t] * (k.a * fro + k.b * det), rest.weight[t] * fro / (det * det))
+        },
+        |x, y| (x.0 + y.0, x.1 + y.1),
+    );
+    (b / a).powf(0.25)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,11 +21,10 @@
 //! 1 for v), factor it with faer's sparse Cholesky on a symbolic analysis
 //! computed once (the pattern never changes, the values do every iteration).
 
-use crate::analysis::metrics::ordered_reduce;
 use crate::error::MeshError;
 use crate::global::factor::PatternCholesky;
 pub use crate::injectivity::energy::PolishEnergy;
-use crate::injectivity::energy::{energy, jacobian, psi_grad, pull_back, rest_triangles, Psi, Rest};
+use crate::injectivity::energy::{energy, jacobian, optimal_scale, psi_grad, pull_back, rest_triangles, Psi, Rest};
 use crate::injectivity::projection::{psi_projected_modes, slim_proxy};
 use crate::injectivity::step::{lerp_map, max_injective_step};
 use crate::mesh::geometry::signed_area_2d;
@@ -330,20 +329,7 @@ pub(crate) fn polish_with_system(
     report.initial_energy = energy(rest, faces, uv, k);
 
     if options.rescale && fixed.is_empty() {
-        // E(s·uv) = s²·a + b/s² with a = Σ w(k.a‖J‖² + k.b·det), b = Σ w‖J⁻¹‖²: minimum at s⁴ = b/a.
-        let uv_now: &[[f64; 2]] = uv;
-        let (a, b) = ordered_reduce(
-            faces.len(),
-            (0.0, 0.0),
-            |t| {
-                let j = jacobian(rest, t, faces[t], uv_now);
-                let fro = j.iter().map(|x| x * x).sum::<f64>();
-                let det = j[0] * j[3] - j[1] * j[2];
-                (rest.weight[t] * (k.a * fro + k.b * det), rest.weight[t] * fro / (det * det))
-            },
-            |x, y| (x.0 + y.0, x.1 + y.1),
-        );
-        let s = (b / a).powf(0.25);
+        let s = optimal_scale(rest, faces, uv, k);
         if s.is_finite() && s > 0.0 {
             for p in uv.iter_mut() {
                 p[0] *= s;

@@ -22,7 +22,7 @@
 use crate::analysis::metrics::ordered_reduce;
 use crate::error::MeshError;
 use crate::global::factor::Factorization;
-use crate::injectivity::energy::{energy, jacobian, psi, psi_grad, pull_back, rest_triangles, PolishEnergy, Psi, Rest};
+use crate::injectivity::energy::{energy, jacobian, optimal_scale, psi, psi_grad, pull_back, rest_triangles, PolishEnergy, Psi, Rest};
 use crate::injectivity::projection::psi_projected_modes;
 use crate::injectivity::step::max_injective_step;
 use crate::mesh::geometry::signed_area_2d;
@@ -431,21 +431,4 @@ impl QuasiNewton {
         }
         q
     }
-}
-
-/// The uniform scale s minimising E(s·uv): E(s·uv) = s²a + b/s² (+ the
-/// det term's s²) with a = Σ w(k.a‖J‖² + k.b·det), b = Σ w‖J⁻¹‖², so s⁴ = b/a.
-pub(crate) fn optimal_scale(rest: &Rest, faces: &[[u32; 3]], uv: &[[f64; 2]], k: Psi) -> f64 {
-    let (a, b) = ordered_reduce(
-        faces.len(),
-        (0.0, 0.0),
-        |t| {
-            let j = jacobian(rest, t, faces[t], uv);
-            let fro = j.iter().map(|x| x * x).sum::<f64>();
-            let det = j[0] * j[3] - j[1] * j[2];
-            (rest.weight[t] * (k.a * fro + k.b * det), rest.weight[t] * fro / (det * det))
-        },
-        |x, y| (x.0 + y.0, x.1 + y.1),
-    );
-    (b / a).powf(0.25)
 }

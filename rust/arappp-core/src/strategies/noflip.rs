@@ -60,7 +60,8 @@ pub enum Stage {
     BlendPolish(f64),
     /// Guarded ARAP++ iterations started from the polished map.
     PolishThenGuarded,
-    /// The quasi-Newton polish of [`crate::injectivity::quasi_newton`].
+    /// The quasi-Newton symmetric-Dirichlet polish of a flip-free plain
+    /// ARAP++ map ([`NoFlipOptions::flip_free_polish`]).
     QuasiNewton,
 }
 
@@ -91,49 +92,16 @@ pub struct NoFlipOptions {
     /// triceratops), its stretch optimum did too, and no other fingerprinted
     /// map changed (docs/DESIGN.md, "Overlapping auto-cut disks are mended").
     pub stop_on_overlap: bool,
-    /// The quasi-Newton polish instead of the projected-Newton stages 3–5:
-    /// its energies in order, each from the previous one's map, with their
-    /// iteration caps.
-    pub quasi_newton: Option<QuasiNewtonStages>,
-}
-
-/// The quasi-Newton polish's energies, in order, each with its iteration cap.
-#[derive(Debug, Clone, PartialEq)]
-pub struct QuasiNewtonStages {
-    pub stages: Vec<(PolishEnergy, usize, bool)>,
-    pub options: QuasiNewtonOptions,
-}
-
-fn experiment_stages() -> Option<QuasiNewtonStages> {
-    let spec = std::env::var("ARAPPP_QN").unwrap_or_else(|_| "off".into());
-    if spec == "off" {
-        return None;
-    }
-    let mut options = QuasiNewtonOptions::default();
-    if let Ok(t) = std::env::var("ARAPPP_QN_TOL") {
-        options.tolerance = t.parse().unwrap();
-    }
-    if let Ok(t) = std::env::var("ARAPPP_QN_RW") {
-        options.reweight_every = t.parse().unwrap();
-    }
-    if let Ok(t) = std::env::var("ARAPPP_QN_MEM") {
-        options.memory = t.parse().unwrap();
-    }
-    let stages = spec
-        .split(',')
-        .map(|p| {
-            let (e, n) = p.split_once(':').unwrap();
-            let newton = e.starts_with('n');
-            let e = e.trim_start_matches('n');
-            let energy = match e {
-                "sd" => PolishEnergy::SymmetricDirichlet,
-                "st" => PolishEnergy::Stretch,
-                b => PolishEnergy::Blend(b.trim_start_matches('b').parse().unwrap()),
-            };
-            (energy, n.parse().unwrap(), newton)
-        })
-        .collect();
-    Some(QuasiNewtonStages { stages, options })
+    /// The quasi-Newton symmetric-Dirichlet polish of a flip-free plain
+    /// ARAP++ map ([`crate::injectivity::quasi_newton`]; `None` skips it).
+    /// Plain ARAP++'s fixed point is not the distortion optimum: measured,
+    /// this polish lowered its area distortion to at most Blender's Minimum
+    /// Stretch's on the shared meshes that do not fold (docs/notes/2026-12-22-flipfree-solver.md),
+    /// and from such a start it needs few iterations of one back-substitution
+    /// each. From the initial map instead (plain ARAP++ folded), its steps stay
+    /// capped by injectivity and it does not reach projected Newton's optimum,
+    /// so the stages below keep projected Newton there.
+    pub flip_free_polish: Option<QuasiNewtonOptions>,
 }
 
 impl Default for NoFlipOptions {
@@ -148,7 +116,7 @@ impl Default for NoFlipOptions {
             stretch_iterations: 30,
             explore: false,
             stop_on_overlap: false,
-            quasi_newton: experiment_stages(),
+            flip_free_polish: Some(QuasiNewtonOptions::default()),
         }
     }
 }
@@ -288,9 +256,11 @@ fn polished(
 /// F×3, optional `pins`): flip-free and non-degenerate by construction,
 /// useful by measurement (`examples/noflip_table`).
 ///
-/// Plain ARAP++ runs first. Flip-free with L² ≤ [`L2_TARGET`], it is returned
-/// unchanged. Flip-free with a higher L², only the polish is tried, and kept
-/// only if it lowers L² without raising the area distortion. Otherwise:
+/// Plain ARAP++ runs first. Flip-free, it is polished by the quasi-Newton
+/// symmetric-Dirichlet polish ([`NoFlipOptions::flip_free_polish`]), whose
+/// map replaces it only with a lower area distortion; if L² is still above
+/// [`L2_TARGET`], the projected-Newton polish is tried too, and kept only if
+/// it lowers L² without raising the area distortion. Otherwise:
 ///
 /// 1. only if [`NoFlipOptions::thetas`] asks (not by default): §4.6's
 ///    remedy, one Eq. (7) step from the initial map for every θ (one
@@ -408,64 +378,26 @@ fn no_flip_with_topology(
     // it is flip-free). It runs even when a θ map already meets the L² target:
     // measured, it then lowered L² and area distortion together (mushroom.off:
     // θ = −0.1 at L² 1.43 / area 0.61 became 1.19 / 0.44).
-    let qn_plain_only = std::env::var("ARAPPP_QN_PLAIN_ONLY").is_ok();
-    if let Some(qn) = parts.quasi_newton.as_ref().filter(|_| plain_valid || !qn_plain_only) {
+    // 0. Polish a flip-free plain map (its area distortion is the cap the
+    // later stages must not exceed, so only a better map replaces it).
+    if let (Some(options), true) = (&parts.flip_free_polish, plain_valid) {
         let t = Instant::now();
-        let start = if plain_valid { report.result.clone() } else { init_run()? };
-        if signed_area_min(faces, &start.uv) > 0.0 {
-            let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
-            let mut system = QuasiNewton::new(positions, faces, &fixed)?;
-            let mut system_newton: Option<PolishSystem> = None;
-            let mut uv = start.uv.clone();
-            for &(energy, iterations, newton) in &qn.stages {
-                if newton {
-                    let options = PolishOptions { energy, max_iterations: iterations, ..parts.polish.clone() };
-                    let system = match &mut system_newton {
-                        Some(system) => system,
-                        None => system_newton.insert(PolishSystem::new(positions, faces)?),
-                    };
-                    let r = polish_with_system(system, positions, faces, &fixed, &mut uv, &options, Instant::now())?;
-                    if std::env::var("ARAPPP_QN_TRACE").is_ok() {
-                        let caps = r.max_steps.iter().filter(|&&c| c < 1.0).count();
-                        eprintln!("newton {:?} it={} capped={} E -> {:.5}", energy, r.iterations, caps, r.energy.last().unwrap_or(&0.0));
-                    }
-                    continue;
-                }
-                let options = qn.options.clone().with_energy(energy).with_max_iterations(iterations);
-                let r = system.polish(&mut uv, &options)?;
-                if std::env::var("ARAPPP_QN_TRACE").is_ok() {
-                    let caps = r.max_steps.iter().filter(|&&c| c < 1.0).count();
-                    eprintln!(
-                        "qn {:?} F={} it={} restarts={} conv={} capped={} E {:.5} -> {:.5} steps {:?}",
-                        energy,
-                        faces.len(),
-                        r.iterations,
-                        r.restarts,
-                        r.converged,
-                        caps,
-                        r.energy.first().unwrap_or(&0.0),
-                        r.energy.last().unwrap_or(&0.0),
-                        r.steps.iter().take(12).map(|x| (x * 1000.0).round() / 1000.0).collect::<Vec<_>>()
-                    );
-                }
-            }
-            let metrics = distortion_per_vertex(positions, faces, &uv)?;
-            let mut history = start.history.clone();
-            let energy = solver.energy(&uv);
-            history.push(IterationRecord { iteration: history.len(), metrics, energy });
-            let run = DiskResult {
-                uv,
-                metrics,
-                history,
-                fixed_vertex: start.fixed_vertex,
-                restarts: start.restarts,
-                timings: Default::default(),
-            };
-            let seconds = t.elapsed().as_secs_f64();
-            times.polish += seconds;
-            pool.consider(Stage::QuasiNewton, run, seconds, &mut report);
-        }
-    } else if !plain_valid || !pool.done() || parts.explore {
+        let start = report.result.clone();
+        let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
+        let mut uv = start.uv.clone();
+        QuasiNewton::new(positions, faces, &fixed)?.polish(&mut uv, options)?;
+        let metrics = distortion_per_vertex(positions, faces, &uv)?;
+        let mut history = start.history.clone();
+        // The polish minimises its own energy; the history reports ARAP++'s W of the polished map.
+        let energy = solver.energy(&uv);
+        history.push(IterationRecord { iteration: history.len(), metrics, energy });
+        let run =
+            DiskResult { uv, metrics, history, fixed_vertex: start.fixed_vertex, restarts: start.restarts, timings: Default::default() };
+        let seconds = t.elapsed().as_secs_f64();
+        times.polish += seconds;
+        pool.consider(Stage::QuasiNewton, run, seconds, &mut report);
+    }
+    if !plain_valid || !pool.done() || parts.explore {
         let t = Instant::now();
         let start = match pool.best.as_ref() {
             Some((_, b)) => b.clone(),
