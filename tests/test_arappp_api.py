@@ -100,7 +100,11 @@ def test_max_iterations_bounds_the_history(bump):
     v, f = bump
     for n in (0, 1, 3):
         r = arappp.unwrap(v, f, max_iterations=n, tolerance=0.0)
-        assert len(r.history) == n + 1
+        # The start and n ARAP++ iterations; the flip-free path's polish, when its map is kept, adds one record.
+        assert [h["iteration"] for h in r.history][:n + 1] == list(range(n + 1))
+        assert len(r.history) in (n + 1, n + 2), r.history
+        plain = arappp.unwrap(v, f, max_iterations=n, tolerance=0.0, no_flip=False)
+        assert len(plain.history) == n + 1
 
 
 def test_seams_split_islands():

@@ -22,7 +22,8 @@ def test_unwrap_metrics_match_numpy(bump):
 def test_history_ends_at_the_returned_map(bump):
     v, f = bump
     result = arappp.unwrap(v, f, max_iterations=3, tolerance=0.0)
-    assert [h["iteration"] for h in result.history] == [0, 1, 2, 3]
+    # The start, three ARAP++ iterations, and the flip-free path's polish when it kept its map.
+    assert [h["iteration"] for h in result.history] in ([0, 1, 2, 3], [0, 1, 2, 3, 4])
     last = result.history[-1]
     assert_metrics_match({k: last[k] for k in result.metrics}, reference_metrics(v, f, result.uv))
     assert all(np.isfinite(h["energy"]) and h["energy"] >= 0 for h in result.history)

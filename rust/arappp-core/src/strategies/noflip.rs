@@ -12,6 +12,7 @@ use crate::global::system::Pin;
 use crate::injectivity::energy::PolishEnergy;
 use crate::injectivity::polish::{polish_with_system, PolishOptions, PolishReport, PolishSystem};
 use crate::injectivity::quasi_newton::{QuasiNewton, QuasiNewtonOptions};
+use crate::local::fitting::Fitting;
 use crate::mesh::topology::Topology;
 use crate::methods::run::{DiskResult, IterationRecord};
 use crate::methods::solver::{Solver, SolverOptions};
@@ -380,7 +381,10 @@ fn no_flip_with_topology(
     // θ = −0.1 at L² 1.43 / area 0.61 became 1.19 / 0.44).
     // 0. Polish a flip-free plain map (its area distortion is the cap the
     // later stages must not exceed, so only a better map replaces it).
-    if let (Some(options), true) = (&parts.flip_free_polish, plain_valid) {
+    // Not for a conformal fitting: the polish trades angle for area, the
+    // opposite of what that fitting asks for.
+    let polish_plain = plain_valid && options.fitting != Fitting::Conformal;
+    if let (Some(options), true) = (&parts.flip_free_polish, polish_plain) {
         let t = Instant::now();
         let start = report.result.clone();
         let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
