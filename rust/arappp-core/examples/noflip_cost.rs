@@ -7,9 +7,12 @@
 //! (docs/notes/2026-12-22-flipfree-solver.md).
 //!
 //! cargo run --release -p arappp-core --example noflip_cost [-- mesh-name-prefixes...]
-use arappp_core::io::read_mesh;
-use arappp_core::metrics::face_distortion;
-use arappp_core::{overlaps, unwrap, GlobalSystem, InitialMap, Options, Unwrap};
+use arappp_core::analysis::metrics::face_distortion;
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::mesh::io::read_mesh;
+use arappp_core::methods::init::InitialMap;
+use arappp_core::pipeline::unwrap::Unwrap;
+use arappp_core::{overlaps, unwrap, Options};
 use std::path::PathBuf;
 use std::time::Instant;
 

@@ -2,13 +2,17 @@
 //! cutgraph.rs and unwrap.rs. Generated meshes cover everything; the shared
 //! meshes (../shared/meshes) add real ones and are skipped when absent.
 
-use arappp_core::cut::cut_along_seams;
-use arappp_core::cut_islands::cut_islands;
-use arappp_core::cutgraph::{auto_cut, cut_graph};
-use arappp_core::io::{read_mesh, read_seams};
-use arappp_core::{arappp, unwrap, MeshError, Options, Topology, Unwrap};
+use arappp_core::mesh::cut::cut_along_seams;
+use arappp_core::mesh::cut_islands::cut_islands;
+use arappp_core::mesh::cutgraph::{auto_cut, cut_graph};
+use arappp_core::mesh::io::{read_mesh, read_seams};
+use arappp_core::mesh::topology::Topology;
+use arappp_core::pipeline::unwrap::Unwrap;
+use arappp_core::{arappp, unwrap, MeshError, Options};
 use std::f64::consts::PI;
-use std::path::PathBuf;
+
+mod support;
+use support::shared_path;
 
 // ---------------------------------------------------------------- meshes
 
@@ -54,7 +58,7 @@ fn cylinder(n: usize, m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
 
 /// A torus (genus 1), tube 0.7 around a circle of radius 2.
 fn torus(n: usize, m: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-    let t = arappp_core::generate::torus(n, m, 2.0, 0.7);
+    let t = arappp_core::mesh::generate::torus(n, m, 2.0, 0.7);
     (t.positions, t.faces)
 }
 
@@ -131,7 +135,7 @@ fn holed_plate(holes: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         f.push([y, xb, yb]);
     }
     // Drop unused vertices (hole interiors have none, but keep it general).
-    arappp_core::generate::compact_points(&p, &f)
+    arappp_core::mesh::generate::compact_points(&p, &f)
 }
 
 /// A Möbius strip: n quads around, the band glued back with a half twist.
@@ -155,16 +159,6 @@ fn moebius(n: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         f.push([a, d, b]);
     }
     (p, f)
-}
-
-fn shared_mesh(name: &str) -> Option<PathBuf> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes").join(name);
-    if path.exists() {
-        Some(path)
-    } else {
-        eprintln!("SKIP: {} not found (the shared meshes live in ../shared/meshes next to the repository)", path.display());
-        None
-    }
 }
 
 // ---------------------------------------------------------------- helpers
@@ -431,7 +425,7 @@ fn the_whole_maps_metrics_are_those_of_its_uvs_bit_for_bit() {
     // figures `unwrap` reports for the whole map are exactly the §3.2 metrics of the UVs it returns.
     let (p, f) = grid(12, 10);
     let slit: Vec<[u32; 2]> = (0..4).map(|i| [(5 * 13 + i) as u32, (5 * 13 + i + 1) as u32]).collect();
-    let torus = arappp_core::generate::torus(24, 12, 1.0, 0.35);
+    let torus = arappp_core::mesh::generate::torus(24, 12, 1.0, 0.35);
     let (c, cf) = cylinder(12, 6);
     let mut two = f.clone();
     let offset = p.len() as u32;
@@ -441,7 +435,7 @@ fn the_whole_maps_metrics_are_those_of_its_uvs_bit_for_bit() {
     let two_seams: Vec<[u32; 2]> = vec![[offset, offset + 12]];
     // Two boundaries (§4.5), a tall bump whose plain map folds (the flip-free polish), pins.
     let (hp, hf) = cylinder(16, 5);
-    let tall = arappp_core::generate::bump(3000, 4.0, 0.2);
+    let tall = arappp_core::mesh::generate::bump(3000, 4.0, 0.2);
     let pins = [(0u32, [0.0, 0.0]), (12u32, [1.0, 0.0])];
     for no_flip in [false, true] {
         let options = Options::default().with_no_flip(no_flip);
@@ -576,7 +570,7 @@ fn a_non_finite_vertex_costs_only_the_faces_around_it() {
     let reference = unwrap(&p, &rest, &[], &[], &o).unwrap();
     p[9][2] = f64::NAN;
     let u = unwrap(&p, &f, &[], &[], &o).expect("a bad vertex is not a global error");
-    let failed: Vec<&arappp_core::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
+    let failed: Vec<&arappp_core::pipeline::unwrap::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
     assert_eq!(failed.len(), 1);
     assert_eq!(failed[0].faces, around.iter().map(|&k| k as u32).collect::<Vec<_>>());
     assert!(matches!(failed[0].error, Some(MeshError::NonFiniteCoordinate { vertex: 9, .. })));
@@ -587,8 +581,9 @@ fn a_non_finite_vertex_costs_only_the_faces_around_it() {
 // ---------------------------------------------------------------- shared meshes
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn blob_closed_cut_by_its_seams_is_one_disk() {
-    let (Some(mesh), Some(sel)) = (shared_mesh("blob-closed.off"), shared_mesh("blob.selection.txt")) else { return };
+    let (mesh, sel) = (shared_path("blob-closed.off"), shared_path("blob.selection.txt"));
     let m = read_mesh(&mesh).unwrap();
     let seams = read_seams(&sel).unwrap();
     let cut = cut_along_seams(m.positions.len(), &m.faces, &seams).unwrap();
@@ -611,8 +606,9 @@ fn blob_closed_cut_by_its_seams_is_one_disk() {
 }
 
 #[test]
+#[cfg_attr(not(shared_meshes), ignore = "needs ../shared/meshes beside the checkout")]
 fn triceratops_needs_auto_cut_and_then_is_overlap_free() {
-    let Some(mesh) = shared_mesh("triceratops.off") else { return };
+    let mesh = shared_path("triceratops.off");
     let m = read_mesh(&mesh).unwrap();
     let plain = unwrap(&m.positions, &m.faces, &[], &[], &Options::default()).unwrap();
     assert_eq!(plain.islands.len(), 1);
@@ -710,7 +706,7 @@ fn a_face_repeating_a_vertex_costs_only_itself() {
     let o = Options::default();
     let reference = unwrap(&p, &f, &[], &[], &o).unwrap();
     let u = unwrap(&p, &bad, &[], &[], &o).unwrap();
-    let failed: Vec<&arappp_core::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
+    let failed: Vec<&arappp_core::pipeline::unwrap::IslandReport> = u.islands.iter().filter(|r| r.error.is_some()).collect();
     assert_eq!(failed.len(), 1);
     assert_eq!(failed[0].faces, vec![f.len() as u32]);
     assert_eq!(failed[0].error, Some(MeshError::RepeatedVertexInFace { face: f.len(), vertex: 5, corners: [5, 5, 12] }));

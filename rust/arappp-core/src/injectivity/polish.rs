@@ -271,7 +271,7 @@ pub fn polish_symmetric_dirichlet_with_fixed(
 /// What every polish of one mesh shares, whatever its energy, start or
 /// fixed vertices: the rest shapes, the system's pattern and its symbolic
 /// Cholesky (the no-flip strategy polishes one mesh two or more times, the
-/// pinned start up to [`crate::pinstart::MAX_ROUNDS`] times).
+/// pinned start up to [`crate::strategies::pinstart::MAX_ROUNDS`] times).
 pub(crate) struct PolishSystem {
     rest: Rest,
     pairs_per_face: Vec<[(usize, usize); 21]>,

@@ -2,9 +2,6 @@
 //! then flip-free stages built on the step limit of
 //! [`crate::injectivity::step`] and the polish of [`crate::injectivity::polish`].
 
-// The step limit lived here; its old paths stay.
-pub use crate::injectivity::step::{max_injective_step, signed_area_min, STEP_SAFETY};
-
 use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::analysis::overlap::overlaps;
 use crate::error::MeshError;
@@ -12,6 +9,7 @@ use crate::global::system::Pin;
 use crate::injectivity::energy::PolishEnergy;
 use crate::injectivity::polish::{polish_with_system, PolishOptions, PolishReport, PolishSystem};
 use crate::injectivity::quasi_newton::{QuasiNewton, QuasiNewtonOptions};
+use crate::injectivity::step::{max_injective_step, signed_area_min};
 use crate::local::fitting::Fitting;
 use crate::mesh::topology::Topology;
 use crate::methods::run::{DiskResult, IterationRecord};
