@@ -6,8 +6,11 @@ use crate::analysis::metrics::{distortion_per_vertex, Metrics};
 use crate::analysis::overlap::overlaps;
 use crate::error::MeshError;
 use crate::global::system::Pin;
-use crate::injectivity::polish::{polish_with_system, PolishEnergy, PolishOptions, PolishReport, PolishSystem};
+use crate::injectivity::energy::PolishEnergy;
+use crate::injectivity::polish::{polish_with_system, PolishOptions, PolishReport, PolishSystem};
+use crate::injectivity::quasi_newton::{QuasiNewton, QuasiNewtonOptions};
 use crate::injectivity::step::{max_injective_step, signed_area_min};
+use crate::local::fitting::Fitting;
 use crate::mesh::topology::Topology;
 use crate::methods::run::{DiskResult, IterationRecord};
 use crate::methods::solver::{Solver, SolverOptions};
@@ -56,6 +59,9 @@ pub enum Stage {
     BlendPolish(f64),
     /// Guarded ARAP++ iterations started from the polished map.
     PolishThenGuarded,
+    /// The quasi-Newton symmetric-Dirichlet polish of a flip-free plain
+    /// ARAP++ map ([`NoFlipOptions::flip_free_polish`]).
+    QuasiNewton,
 }
 
 /// Parts of [`no_flip`] to run.
@@ -85,6 +91,16 @@ pub struct NoFlipOptions {
     /// triceratops), its stretch optimum did too, and no other fingerprinted
     /// map changed (docs/DESIGN.md, "Overlapping auto-cut disks are mended").
     pub stop_on_overlap: bool,
+    /// The quasi-Newton symmetric-Dirichlet polish of a flip-free plain
+    /// ARAP++ map ([`crate::injectivity::quasi_newton`]; `None` skips it).
+    /// Plain ARAP++'s fixed point is not the distortion optimum: measured,
+    /// this polish lowered its area distortion to at most Blender's Minimum
+    /// Stretch's on the shared meshes that do not fold (docs/notes/2026-12-22-flipfree-solver.md),
+    /// and from such a start it needs few iterations of one back-substitution
+    /// each. From the initial map instead (plain ARAP++ folded), its steps stay
+    /// capped by injectivity and it does not reach projected Newton's optimum,
+    /// so the stages below keep projected Newton there.
+    pub flip_free_polish: Option<QuasiNewtonOptions>,
 }
 
 impl Default for NoFlipOptions {
@@ -99,6 +115,7 @@ impl Default for NoFlipOptions {
             stretch_iterations: 30,
             explore: false,
             stop_on_overlap: false,
+            flip_free_polish: Some(QuasiNewtonOptions::default()),
         }
     }
 }
@@ -238,9 +255,11 @@ fn polished(
 /// F×3, optional `pins`): flip-free and non-degenerate by construction,
 /// useful by measurement (`examples/noflip_table`).
 ///
-/// Plain ARAP++ runs first. Flip-free with L² ≤ [`L2_TARGET`], it is returned
-/// unchanged. Flip-free with a higher L², only the polish is tried, and kept
-/// only if it lowers L² without raising the area distortion. Otherwise:
+/// Plain ARAP++ runs first. Flip-free, it is polished by the quasi-Newton
+/// symmetric-Dirichlet polish ([`NoFlipOptions::flip_free_polish`]), whose
+/// map replaces it only with a lower area distortion; if L² is still above
+/// [`L2_TARGET`], the projected-Newton polish is tried too, and kept only if
+/// it lowers L² without raising the area distortion. Otherwise:
 ///
 /// 1. only if [`NoFlipOptions::thetas`] asks (not by default): §4.6's
 ///    remedy, one Eq. (7) step from the initial map for every θ (one
@@ -358,6 +377,28 @@ fn no_flip_with_topology(
     // it is flip-free). It runs even when a θ map already meets the L² target:
     // measured, it then lowered L² and area distortion together (mushroom.off:
     // θ = −0.1 at L² 1.43 / area 0.61 became 1.19 / 0.44).
+    // 0. Polish a flip-free plain map (its area distortion is the cap the
+    // later stages must not exceed, so only a better map replaces it).
+    // Not for a conformal fitting: the polish trades angle for area, the
+    // opposite of what that fitting asks for.
+    let polish_plain = plain_valid && options.fitting != Fitting::Conformal;
+    if let (Some(options), true) = (&parts.flip_free_polish, polish_plain) {
+        let t = Instant::now();
+        let start = report.result.clone();
+        let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
+        let mut uv = start.uv.clone();
+        QuasiNewton::new(positions, faces, &fixed)?.polish(&mut uv, options)?;
+        let metrics = distortion_per_vertex(positions, faces, &uv)?;
+        let mut history = start.history.clone();
+        // The polish minimises its own energy; the history reports ARAP++'s W of the polished map.
+        let energy = solver.energy(&uv);
+        history.push(IterationRecord { iteration: history.len(), metrics, energy });
+        let run =
+            DiskResult { uv, metrics, history, fixed_vertex: start.fixed_vertex, restarts: start.restarts, timings: Default::default() };
+        let seconds = t.elapsed().as_secs_f64();
+        times.polish += seconds;
+        pool.consider(Stage::QuasiNewton, run, seconds, &mut report);
+    }
     if !plain_valid || !pool.done() || parts.explore {
         let t = Instant::now();
         let start = match pool.best.as_ref() {
