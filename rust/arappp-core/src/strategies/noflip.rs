@@ -335,6 +335,22 @@ fn no_flip_with_topology(
             timings: Default::default(),
         })
     };
+    // The initial map made well-conditioned where floating point collapsed it
+    // (`crate::strategies::start`); the initial map itself where it needs nothing.
+    let conditioned_init_run = || -> Result<DiskResult, MeshError> {
+        let fixed: Vec<u32> = pins.iter().map(|p| p.0).collect();
+        match crate::strategies::start::conditioned_start(positions, faces, &fixed, &init)? {
+            Some(uv) => Ok(DiskResult {
+                metrics: distortion_per_vertex(positions, faces, &uv)?,
+                uv,
+                history: Vec::new(),
+                fixed_vertex,
+                restarts: 0,
+                timings: Default::default(),
+            }),
+            None => init_run(),
+        }
+    };
 
     if !plain_valid || parts.explore {
         // 1. §4.6: one Eq. (7) step per θ.
@@ -364,7 +380,7 @@ fn no_flip_with_topology(
         let t = Instant::now();
         let start = match pool.best.as_ref() {
             Some((_, b)) => b.clone(),
-            None => init_run()?,
+            None => conditioned_init_run()?,
         };
         if let Some((run, polish)) = polished(&mut solver, positions, faces, pins, &start, &parts.polish, &mut system)? {
             report.polish = Some(polish);
