@@ -444,21 +444,45 @@ fn no_flip_with_topology(
         pool.best = Some((Stage::Plain, fewest));
     }
     let Some((stage, mut result)) = pool.best else {
-        // Name the face that makes it impossible: a zero-area 3D triangle
-        // (every candidate's L² stretch is then infinite), else one the
-        // initial map could not lay out with positive area.
+        // Say what was found: zero-area 3D triangles (every candidate's L²
+        // stretch is then infinite) only when the island has them, else the
+        // faces the initial map could not lay out with positive area.
         let area3 =
             |f: &[u32; 3]| crate::mesh::geometry::area_3d(positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]);
         let total: f64 = faces.iter().map(area3).sum();
-        let face = faces.iter().position(|f| area3(f) <= 1e-12 * total.max(f64::MIN_POSITIVE)).or_else(|| {
-            faces
-                .iter()
-                .position(|f| !(crate::mesh::geometry::signed_area_2d(init[f[0] as usize], init[f[1] as usize], init[f[2] as usize]) > 0.0))
-        });
-        return Err(MeshError::NoFlipFreeMap {
-            face,
-            reason: "not even the initial map is valid; the island may consist of zero-area (collinear or coincident) triangles".into(),
-        });
+        let zero: Vec<usize> = (0..faces.len()).filter(|&f| area3(&faces[f]) <= 1e-12 * total.max(f64::MIN_POSITIVE)).collect();
+        let folded: Vec<usize> = (0..faces.len())
+            .filter(|&f| {
+                let [a, b, c] = faces[f].map(|v| init[v as usize]);
+                !(crate::mesh::geometry::signed_area_2d(a, b, c) > 0.0)
+            })
+            .collect();
+        let collapsed = crate::strategies::start::collapsed_faces(faces, &init, crate::analysis::metrics::DEGENERATE_RELATIVE_AREA);
+        let reason = if !zero.is_empty() {
+            format!(
+                "the island has {} zero-area (collinear or coincident) triangle(s) of {}, e.g. face {}, and no flip-free map of the rest was found",
+                zero.len(),
+                faces.len(),
+                zero[0]
+            )
+        } else if !folded.is_empty() {
+            format!(
+                "the initial (Tutte/Floater) map, bijective in exact arithmetic, left {} of {} faces without positive area in floating \
+                 point ({collapsed} below {:e} of the mean UV area): the island is nearly closed or has long protrusions; it has no \
+                 zero-area triangles; cut it further (seams) to unwrap it",
+                folded.len(),
+                faces.len(),
+                crate::analysis::metrics::DEGENERATE_RELATIVE_AREA
+            )
+        } else {
+            format!(
+                "every map tried from the flip-free initial map had flipped or degenerate faces ({collapsed} of {} faces of the \
+                 initial map below {:e} of the mean UV area); the island has no zero-area triangles",
+                faces.len(),
+                crate::analysis::metrics::DEGENERATE_RELATIVE_AREA
+            )
+        };
+        return Err(MeshError::NoFlipFreeMap { face: zero.first().or(folded.first()).copied(), reason });
     };
     report.seconds = clock.elapsed().as_secs_f64();
     times.total = report.seconds;
