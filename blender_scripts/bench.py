@@ -121,7 +121,9 @@ def real_worker(name):
     for method in um.BLENDER_METHODS:
         um.blender_unwrap(warm, Fw, method)
     um.clear_scene()
-    closed = mesh.boundary_loops == 0 and mesh.seams is None
+    # Without a seam file, auto_cut: a closed mesh needs it, and so does a model of open and closed
+    # parts (real/ogre.obj: 45 parts, the largest open with 8 holes); it leaves open islands as they are.
+    closed = mesh.seams is None and (mesh.boundary_loops == 0 or name.startswith("real/"))
     t = time.perf_counter()
     r = arappp.unwrap(V, F, seams=mesh.seams, auto_cut=closed)
     sec = time.perf_counter() - t
