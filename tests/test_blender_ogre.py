@@ -15,6 +15,7 @@ pytest.importorskip("arappp", reason="the arappp binding is not installed (make 
 OGRE = SHARED_MESHES / "real" / "ogre.obj"
 
 BODY = """
+import sys
 sys.path.insert(0, {scripts!r})
 import numpy as np
 import arappp
