@@ -258,3 +258,23 @@ def test_default_global_system_is_eq6_below_the_large_island_size(bump):
     symmetric = arappp.unwrap(v, f, global_system="symmetric")
     np.testing.assert_array_equal(default.uv, eq6.uv)
     assert not np.array_equal(default.uv, symmetric.uv)
+
+
+def test_zero_area_faces_are_reported_and_cost_nothing():
+    # Issue 27: a vertex moved onto its neighbour (coincident corners) and one onto the midpoint of two
+    # neighbours (collinear corners) make zero-area triangles; the island still unwraps flip-free and
+    # names them.
+    v, f = height_field(16, 16, jitter=0.0)
+    n = 17
+    v[5 * n + 5] = v[5 * n + 6]
+    v[10 * n + 10] = 0.5 * (v[10 * n + 9] + v[11 * n + 10])
+    a = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1) / 2
+    zero = np.flatnonzero(a <= 1e-12 * a.sum())
+    assert len(zero) >= 3
+    r = arappp.unwrap(v, f)
+    (island,) = r.islands
+    assert island.ok, island.error
+    assert island.zero_area_faces.tolist() == zero.tolist()
+    assert r.metrics["flipped"] == 0 and r.metrics["degenerate"] == 0
+    v2, f2 = height_field(8, 8)
+    assert arappp.unwrap(v2, f2).islands[0].zero_area_faces.tolist() == []

@@ -201,6 +201,10 @@ class IslandReport:
     duplicate_of: np.ndarray
     """uint32 input face ids on the same three vertices as this island's one face,
     when the island was set apart for being a duplicate (empty otherwise)."""
+    zero_area_faces: np.ndarray
+    """uint32 input face ids of the island's triangles with zero 3D area (collinear or
+    coincident corners), increasing. They do not cost the island: they are laid out by
+    their mollified edge lengths, with a positive UV area like the rest."""
     overlaps: int = 0
     """Pairs of the island's UV boundary edges that cross: > 0 means two places
     of the surface get the same texels (no flip count shows it). Cut the island
@@ -385,6 +389,7 @@ def _result(native: dict, faces: np.ndarray | None = None) -> Unwrap:
             pins=i["pins"],
             pin_flips=i["pin_flips"],
             duplicate_of=i["duplicate_of"],
+            zero_area_faces=i["zero_area_faces"],
             overlaps=n,
         )
         for i, n in zip(native["islands"], crossings)

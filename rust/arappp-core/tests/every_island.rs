@@ -211,6 +211,51 @@ fn errors_say_what_was_found() {
     assert!(e.contains("4 zero-area (collinear or coincident) triangle(s) of 4"), "{e}");
 }
 
+/// A curved grid with `k` vertices moved so that faces around them have zero
+/// area: every third one onto a neighbour (coincident corners: the two faces
+/// on that edge), the others onto the midpoint of two neighbours (collinear
+/// corners). Returns the mesh and its zero-area faces, computed from it.
+fn with_zero_area_faces(k: usize, curved: bool) -> (Generated, Vec<u32>) {
+    let n = 24;
+    let mut g = grid(n, 0.0, 1, |x, y| if curved { 0.3 * (-((x - 0.5).powi(2) + (y - 0.5).powi(2)) / 0.05).exp() } else { 0.0 });
+    let id = |i: usize, j: usize| j * (n + 1) + i;
+    for m in 0..k {
+        let (i, j) = (3 + 5 * (m % 4), 3 + 5 * (m / 4));
+        let v = id(i, j);
+        g.positions[v] = if m % 3 == 0 {
+            g.positions[id(i + 1, j)]
+        } else {
+            // The midpoint of its left and upper neighbours: the face on those three is collinear.
+            let (a, b) = (g.positions[id(i - 1, j)], g.positions[id(i, j + 1)]);
+            std::array::from_fn(|d| 0.5 * (a[d] + b[d]))
+        };
+    }
+    let zero = arappp_core::geometry::zero_area_faces(&g.positions, &g.faces).into_iter().map(|f| f as u32).collect();
+    (g, zero)
+}
+
+#[test]
+fn islands_with_a_few_zero_area_faces_unwrap_and_report_them() {
+    for curved in [false, true] {
+        for k in [1, 3, 6] {
+            let (g, zero) = with_zero_area_faces(k, curved);
+            assert!(!zero.is_empty(), "the fixture has zero-area faces");
+            let r = unwrap(&g.positions, &g.faces, &[], &[], &product()).unwrap();
+            assert_eq!(r.islands.len(), 1);
+            let island = &r.islands[0];
+            assert!(island.error.is_none(), "curved {curved}, {k} moved: {:?}", island.error);
+            let m = island.metrics.unwrap();
+            assert_eq!((m.flipped, m.degenerate), (0, 0), "curved {curved}, {k} moved: {m:?}");
+            assert!(m.l2_stretch.is_finite() && m.area.is_finite());
+            assert_eq!(island.zero_area_faces, zero);
+        }
+    }
+    // No zero-area face, none reported.
+    let g = grid(10, 0.2, 3, |_, _| 0.0);
+    let r = unwrap(&g.positions, &g.faces, &[], &[], &product()).unwrap();
+    assert!(r.islands[0].zero_area_faces.is_empty());
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
     #[test]

@@ -279,6 +279,7 @@ fn unwrap_dict<'py>(py: Python<'py>, u: &core::Unwrap) -> PyResult<Bound<'py, Py
         i.set_item("pins", island.pins)?;
         i.set_item("pin_flips", island.pin_flips)?;
         i.set_item("duplicate_of", PyArray1::from_slice(py, &island.duplicate_of))?;
+        i.set_item("zero_area_faces", PyArray1::from_slice(py, &island.zero_area_faces))?;
         i.set_item("overlaps", island.overlaps)?;
         islands.append(i)?;
     }
@@ -509,6 +510,7 @@ fn disk_dict<'py>(
     island.set_item("pins", 0)?;
     island.set_item("pin_flips", 0)?;
     island.set_item("duplicate_of", PyArray1::<u32>::zeros(py, [0], false))?;
+    island.set_item("zero_area_faces", PyArray1::<u32>::zeros(py, [0], false))?;
     d.set_item("islands", PyList::new(py, [island])?)?;
     Ok(d)
 }

@@ -89,6 +89,19 @@ pub fn area_3d(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> f64 {
     0.5 * (DVec3::from_array(b) - a).cross(DVec3::from_array(c) - a).length()
 }
 
+/// A 3D triangle whose area is at most this fraction of its mesh's total
+/// area counts as zero-area (collinear or coincident corners).
+pub const ZERO_AREA_RELATIVE: f64 = 1e-12;
+
+/// Faces of `faces` (F×3) over `positions` (V×3) with zero 3D area, by
+/// [`ZERO_AREA_RELATIVE`], increasing.
+pub fn zero_area_faces(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<usize> {
+    let area: Vec<f64> =
+        faces.iter().map(|f| area_3d(positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize])).collect();
+    let floor = ZERO_AREA_RELATIVE * area.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    (0..faces.len()).filter(|&f| !(area[f] > floor)).collect()
+}
+
 /// Signed area of a 2D triangle (positive when counter-clockwise).
 #[inline]
 pub fn signed_area_2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {

@@ -71,6 +71,12 @@ pub struct IslandReport {
     /// three vertices, either orientation): the input ids of those others.
     /// Empty for every other island.
     pub duplicate_of: Vec<u32>,
+    /// Input ids of the island's faces with zero 3D area (collinear or
+    /// coincident corners, [`crate::mesh::geometry::zero_area_faces`]),
+    /// increasing. They do not cost the island: the solver and the polish lay
+    /// them out by their mollified edge lengths, so they get a positive UV
+    /// area like the rest; they weigh nothing in the area-weighted metrics.
+    pub zero_area_faces: Vec<u32>,
     /// Crossings of the island's UV boundary (as [`crate::overlaps`] counts
     /// them), counted on its own boundary loops for an island solved as it
     /// came, without pins; `None` for the others (cut by the core, pinned,
@@ -95,6 +101,7 @@ impl IslandReport {
             pins: 0,
             pin_flips: 0,
             duplicate_of: Vec::new(),
+            zero_area_faces: Vec::new(),
             overlaps: None,
         }
     }
@@ -491,6 +498,8 @@ fn solve_island(
     let (oriented, topology) = rayon::join(|| orientation(&island.faces), || Topology::new(island.vertex_count(), &island.faces));
     oriented.map_err(|e| to_input_ids(e, island, None))?;
     let topology = topology.map_err(|e| to_input_ids(e, island, None))?;
+    report.zero_area_faces =
+        crate::mesh::geometry::zero_area_faces(positions, &island.faces).into_iter().map(|f| island.face_ids[f]).collect();
     let (genus, boundaries) = (topology.genus(), topology.boundary_loops.len());
     report.genus = Some(genus);
     report.boundaries = Some(boundaries);

@@ -447,10 +447,7 @@ fn no_flip_with_topology(
         // Say what was found: zero-area 3D triangles (every candidate's L²
         // stretch is then infinite) only when the island has them, else the
         // faces the initial map could not lay out with positive area.
-        let area3 =
-            |f: &[u32; 3]| crate::mesh::geometry::area_3d(positions[f[0] as usize], positions[f[1] as usize], positions[f[2] as usize]);
-        let total: f64 = faces.iter().map(area3).sum();
-        let zero: Vec<usize> = (0..faces.len()).filter(|&f| area3(&faces[f]) <= 1e-12 * total.max(f64::MIN_POSITIVE)).collect();
+        let zero = crate::mesh::geometry::zero_area_faces(positions, faces);
         let folded: Vec<usize> = (0..faces.len())
             .filter(|&f| {
                 let [a, b, c] = faces[f].map(|v| init[v as usize]);
