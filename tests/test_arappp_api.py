@@ -267,7 +267,7 @@ def test_zero_area_faces_are_reported_and_cost_nothing():
     v, f = height_field(16, 16, jitter=0.0)
     n = 17
     v[5 * n + 5] = v[5 * n + 6]
-    v[10 * n + 10] = 0.5 * (v[10 * n + 9] + v[11 * n + 10])
+    v[10 * n + 10] = 0.5 * (v[10 * n + 11] + v[11 * n + 10])
     a = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1) / 2
     zero = np.flatnonzero(a <= 1e-12 * a.sum())
     assert len(zero) >= 3
