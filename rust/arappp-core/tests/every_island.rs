@@ -9,9 +9,16 @@
 //! point and the unwrap failed with `NoFlipFreeMap` before the conditioned
 //! start (`strategies::start`), found by a search over seeds.
 
-use arappp_core::generate::{compact, grid, sphere_cap, unit_noise, Generated};
-use arappp_core::strategies::start::{collapsed_faces, conditioned_start};
-use arappp_core::{unwrap, GlobalSystem, HoleFilling, InitialMap, MeshError, Options, Solver, SolverOptions, Topology};
+use arappp_core::analysis::metrics::DEGENERATE_RELATIVE_AREA;
+use arappp_core::global::system::GlobalSystem;
+use arappp_core::mesh::generate::{compact, grid, sphere_cap, unit_noise, Generated};
+use arappp_core::mesh::geometry::zero_area_faces;
+use arappp_core::mesh::topology::{face_components, Topology};
+use arappp_core::methods::init::InitialMap;
+use arappp_core::methods::solver::SolverOptions;
+use arappp_core::strategies::holes::HoleFilling;
+use arappp_core::strategies::start::{collapsed_faces, conditioned_start, START_RELATIVE_AREA};
+use arappp_core::{unwrap, MeshError, Options, Solver};
 use proptest::prelude::*;
 
 /// The surface a generated island is cut from.
@@ -63,7 +70,7 @@ fn holed_surface(kind: Surface, n: usize, holes: usize, seed: u64) -> Generated 
 /// vertex where two fans touch are dropped (until none is left).
 fn manifold_part(mut g: Generated) -> Generated {
     for _ in 0..500 {
-        let (comp, count) = arappp_core::topology::face_components(g.positions.len(), &g.faces);
+        let (comp, count) = face_components(g.positions.len(), &g.faces);
         if count > 1 {
             let mut size = vec![0usize; count];
             comp.iter().for_each(|&c| size[c as usize] += 1);
@@ -168,11 +175,11 @@ fn the_fixtures_start_collapsed() {
         assert!(topo.boundary_loops.len() > 1, "fixture {n}/{holes}/{seed} has {} loops", topo.boundary_loops.len());
         let filled = HoleFilling::new(&g.positions, &g.faces).expect("genus 0");
         let solver = Solver::new(&filled.positions, &filled.faces, &SolverOptions::default()).expect("solver");
-        let collapsed = collapsed_faces(&filled.faces, solver.initial_uv(), arappp_core::metrics::DEGENERATE_RELATIVE_AREA);
+        let collapsed = collapsed_faces(&filled.faces, solver.initial_uv(), DEGENERATE_RELATIVE_AREA);
         assert!(collapsed > 0, "fixture {n}/{holes}/{seed}: the start has no collapsed face");
         // The conditioned start lifts every face above its floor, flip-free.
         let start = conditioned_start(&filled.positions, &filled.faces, &[], solver.initial_uv()).expect("polish").expect("needed");
-        assert_eq!(collapsed_faces(&filled.faces, &start, arappp_core::strategies::start::START_RELATIVE_AREA), 0);
+        assert_eq!(collapsed_faces(&filled.faces, &start, START_RELATIVE_AREA), 0);
     }
 }
 
@@ -230,7 +237,7 @@ fn with_zero_area_faces(k: usize, curved: bool) -> (Generated, Vec<u32>) {
             std::array::from_fn(|d| 0.5 * (a[d] + b[d]))
         };
     }
-    let zero = arappp_core::geometry::zero_area_faces(&g.positions, &g.faces).into_iter().map(|f| f as u32).collect();
+    let zero = zero_area_faces(&g.positions, &g.faces).into_iter().map(|f| f as u32).collect();
     (g, zero)
 }
 
