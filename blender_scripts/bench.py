@@ -129,7 +129,9 @@ def real_worker(name):
     for method in um.BLENDER_METHODS:
         um.blender_unwrap(warm, Fw, method)
     um.clear_scene()
-    closed = mesh.boundary_loops == 0 and mesh.seams is None
+    # Without a seam file, auto_cut: a closed mesh needs it, and so does a model of open and closed
+    # parts (real/ogre.obj: 45 parts, the largest open with 8 holes); it leaves open islands as they are.
+    closed = mesh.seams is None and (mesh.boundary_loops == 0 or name.startswith("real/"))
     # Plain ARAP++ (no_flip=False) on the same mesh and cut, right before the default: the flip-free
     # guarantee's cost is the ratio of the two.
     t = time.perf_counter()
