@@ -91,7 +91,7 @@ pub(crate) fn slim_proxy(j: &[f64; 4]) -> ([[f64; 4]; 4], [f64; 4]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::injectivity::energy::{psi, psi_grad, PolishEnergy};
+    use crate::injectivity::energy::{psi_grad, PolishEnergy};
 
     /// Eigen-decomposition of a symmetric 4×4 matrix by cyclic Jacobi rotations:
     /// returns (eigenvalues, eigenvectors as columns of `v`).
@@ -205,20 +205,9 @@ mod tests {
     }
 
     #[test]
-    fn psi_derivatives_match_finite_differences() {
-        let j = [1.1, 0.3, -0.2, 0.8];
+    fn psi_hessian_matches_finite_differences_of_the_gradient() {
+        // ψ's gradient against finite differences is energy.rs's test; here its Hessian and projection.
         let h = 1e-6;
-        for energy in [PolishEnergy::SymmetricDirichlet, PolishEnergy::Stretch] {
-            let k = energy.coefficients();
-            let g = psi_grad(&j, k);
-            for i in 0..4 {
-                let (mut jp, mut jm) = (j, j);
-                jp[i] += h;
-                jm[i] -= h;
-                let fd = (psi(&jp, k) - psi(&jm, k)) / (2.0 * h);
-                assert!((fd - g[i]).abs() < 1e-6 * (1.0 + g[i].abs()), "{energy:?} grad {i}: {fd} vs {}", g[i]);
-            }
-        }
         let k = PolishEnergy::SymmetricDirichlet.coefficients();
         // The projection of a PSD Hessian is itself: check at an isometry, where ψ is convex.
         let (_, p) = psi_derivatives(&[1.0, 0.0, 0.0, 1.0], k);
