@@ -83,3 +83,21 @@ def test_the_baselines_solve_each_piece_of_a_cut_on_its_own():
     assert uv.shape == (len(F), 3, 2) and np.isfinite(uv).all()
     m = arappp.distortion(V, F, uv)
     assert m["area"] < 1e-6 and m["flipped"] == 0
+
+
+def test_uv_fingerprint_names_the_mesh_whose_uvs_changed(tmp_path):
+    """The refactoring check the README names: --out, then --check passes on the same build and names a
+    mesh whose recorded fingerprint differs (exit 1)."""
+    script = [PYTHON, str(REPO / "blender_scripts" / "uv_fingerprint.py"), "--operator", "--only", "gen_bumps"]
+    env = isolated_env(tmp_path)
+    fp = tmp_path / "fp.json"
+    made = subprocess.run(script + ["--out", str(fp)], env=env, capture_output=True, text=True, timeout=300)
+    assert made.returncode == 0, made.stderr[-3000:]
+    recorded = json.loads(fp.read_text())
+    assert set(recorded) == {"gen_bumps", "operator/gen_bumps"}
+    same = subprocess.run(script + ["--check", str(fp)], env=env, capture_output=True, text=True, timeout=300)
+    assert same.returncode == 0 and "2 identical, 0 changed" in same.stdout, same.stdout + same.stderr[-2000:]
+    recorded["gen_bumps"] = "0" * 64
+    fp.write_text(json.dumps(recorded))
+    changed = subprocess.run(script + ["--check", str(fp)], env=env, capture_output=True, text=True, timeout=300)
+    assert changed.returncode == 1 and "CHANGED gen_bumps" in changed.stdout, changed.stdout
