@@ -246,14 +246,6 @@ def _take(arappp, result, c, islands, lo, hi, mesh, options):
         if not np.isfinite(uv).all():
             isl.error = "solver returned non-finite UVs"
             continue
-        flips = sum(int((r.metrics or {}).get("flipped", 1)) for r in reps)
-        if not isl.has_pins and flips:
-            # A global mirror is not a distortion: if the solver's frame is mirrored, flip it back
-            # rather than report every face as flipped. (The core returns each island in its own
-            # frame and does not do this itself.) With no face flipped the sum is positive: no
-            # need to look.
-            if _signed_areas(uv).sum() < 0.0:
-                uv[:, :, 0] *= -1.0
         # A corner shared by two triangles of a face takes the later triangle's UV, as a per-corner
         # write in triangle order would. Only faces with more than three corners share corners: a
         # triangulation has 3 (n - 2) >= n slots for an n-gon, equal only for triangles.
@@ -298,10 +290,3 @@ class Clock:
         if self.timings is not None:
             self.timings[phase] = self.timings.get(phase, 0.0) + (now - self.last)
         self.last = now
-
-
-def _signed_areas(uv):
-    """Twice the signed area of each UV triangle, uv: (T, 3, 2)."""
-    a = uv[:, 1] - uv[:, 0]
-    b = uv[:, 2] - uv[:, 0]
-    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]

@@ -590,17 +590,31 @@ fn solve_island(
     report.history = result.history.clone();
     report.timings = result.timings;
 
-    let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| result.uv[v as usize])).collect();
-    report.overlaps = own_boundary.map(|loops| loop_crossings(&loops, &result.uv));
     // Every strategy measures its map on the mesh it was given (`distortion_per_vertex` or the
     // solver's kept `SurfaceReference`, the same sums in the same order as `distortion` of these
-    // corners), so its figures are the island's, bit for bit; measuring again took 0.1 s at 1M faces.
-    let metrics = result.metrics;
+    // corners), so its figures are the island's, bit for bit, and are not measured again.
+    let (mut uv, mut metrics) = (result.uv, result.metrics);
+    // A mirrored frame is not a distortion: an unpinned island that comes back mostly reversed (its
+    // signed UV area sums negative) is reflected, u → −u, and measured again, so no caller has to.
+    if pins.is_empty() && metrics.flipped > 0 && mirrored(solve_faces, &uv) {
+        uv.iter_mut().for_each(|p| p[0] = -p[0]);
+        metrics = crate::analysis::metrics::distortion_per_vertex(&solve_positions, solve_faces, &uv)
+            .map_err(|e| to_input_ids(e, island, to_island))?;
+    }
+    let corner_uv: Vec<[[f64; 2]; 3]> = solve_faces.iter().map(|f| f.map(|v| uv[v as usize])).collect();
+    report.overlaps = own_boundary.map(|loops| loop_crossings(&loops, &uv));
     if options.no_flip() && !pins.is_empty() {
         report.pin_flips = metrics.flipped + metrics.degenerate;
     }
     report.metrics = Some(metrics);
     Ok(corner_uv)
+}
+
+/// Whether the map `uv` (per vertex) of `faces` is a reflection: its signed area, summed in face order, is negative.
+fn mirrored(faces: &[[u32; 3]], uv: &[[f64; 2]]) -> bool {
+    let total: f64 =
+        faces.iter().map(|f| crate::mesh::geometry::signed_area_2d(uv[f[0] as usize], uv[f[1] as usize], uv[f[2] as usize])).sum();
+    total < 0.0
 }
 
 /// Crossings among the edges of boundary `loops` (vertex ids) of a map
@@ -630,4 +644,21 @@ fn to_input_ids(e: MeshError, island: &CutIsland, to_island: Option<&[u32]>) -> 
         e => e,
     };
     e.map_ids(v, f, |i| i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mirrored;
+
+    /// The reflection test reads the sign of the whole map, not of single faces: a fold in a map that keeps
+    /// its frame is not a mirror, and the same map reflected is one, though its folded face now has a
+    /// positive area.
+    #[test]
+    fn a_map_is_mirrored_when_its_signed_area_sums_negative() {
+        let faces = [[0, 1, 2], [1, 3, 2], [2, 3, 4]];
+        let uv = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [0.9, 0.95]]; // face 2 folds
+        assert!(!mirrored(&faces, &uv));
+        let reflected: Vec<[f64; 2]> = uv.iter().map(|p| [-p[0], p[1]]).collect();
+        assert!(mirrored(&faces, &reflected));
+    }
 }
