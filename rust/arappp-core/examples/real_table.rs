@@ -9,22 +9,13 @@ use arappp_core::global::system::GlobalSystem;
 use arappp_core::mesh::io::read_mesh;
 use arappp_core::methods::init::InitialMap;
 use arappp_core::{unwrap, Options};
-use std::path::PathBuf;
 use std::time::Instant;
+
+mod common;
 
 fn main() {
     let only: Vec<String> = std::env::args().skip(1).collect();
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/meshes");
-    let mut paths = Vec::new();
-    for d in [dir.clone(), dir.join("real")] {
-        let Ok(rd) = std::fs::read_dir(&d) else { continue };
-        let mut ps: Vec<PathBuf> = rd
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("off" | "obj")))
-            .collect();
-        ps.sort();
-        paths.extend(ps);
-    }
+    let (dir, paths) = common::shared_mesh_paths();
     let product = Options::default().with_global_system(GlobalSystem::Auto).with_initial_map(InitialMap::Auto).with_no_flip(true);
     println!("| mesh | faces | cut | s | setup | start map | iterations | θ search | guarded | polish | stretch polish | area | angle | L2 | flipped |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
